@@ -1,0 +1,1 @@
+"""Agents that consume scoop_gym rollouts: design, clustering, selection, RL baselines."""

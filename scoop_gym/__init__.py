@@ -1,0 +1,31 @@
+"""scoop_gym: simulated design of scoops for soft hands that grasp objects against a wall.
+
+Importing the package registers the Gymnasium environments listed in :data:`ENV_IDS`.
+"""
+
+from gymnasium.envs.registration import register
+
+from scoop_gym.control.scripted import ControllerGains, ScoopGraspController
+from scoop_gym.design import CATALOGS, ORIGINAL_SCOOP, SUPPORTED_HANDS, ScoopDesign, resolve_scoop
+from scoop_gym.grasp.quality import ferrari_canny, gii, grasp_matrix, min_singular_value
+from scoop_gym.objects import ObjectSpec, load_object_set, resolve_objects
+from scoop_gym.sim.bullet import SolverSettings
+from scoop_gym.trials import TrialOutcome, run_trials, summarize
+
+__version__ = "0.1.0"
+
+# id -> entry point; versions bump when dynamics or reward change. The envs truncate
+# episodes themselves (max_episode_steps kwarg), so no TimeLimit wrapper is registered.
+_ENVS = {
+    "ScoopGrasp-v0": "scoop_gym.envs.scoop_grasp:ScoopGraspEnv",
+}
+ENV_IDS: tuple[str, ...] = tuple(_ENVS)
+
+for _id, _entry in _ENVS.items():
+    register(id=_id, entry_point=_entry)
+
+__all__ = [
+    "CATALOGS", "ENV_IDS", "ORIGINAL_SCOOP", "SUPPORTED_HANDS", "ControllerGains", "ObjectSpec", "ScoopDesign",
+    "ScoopGraspController", "SolverSettings", "TrialOutcome", "ferrari_canny", "gii", "grasp_matrix",
+    "load_object_set", "min_singular_value", "resolve_objects", "resolve_scoop", "run_trials", "summarize",
+]

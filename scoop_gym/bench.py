@@ -1,0 +1,199 @@
+"""Throughput benchmarks (SPEC §6): figures with the machine they ran on, never timed tests.
+
+``run(quick)`` measures, as medians over repeats:
+
+a. scripted trials per second per core for each hand (SSG with ``OS``, SoftHand with ``2B``,
+   object ``cracker_box``), one process;
+b. env step overhead: the same scene stepped through ``env.step`` (hand holding still) against a
+   raw ``stepSimulation()`` loop of the same number of physics steps, as a ratio;
+c. pool scaling: the same trial list through ``run_specs`` on 2 workers against 1 worker, as a
+   speed-up ratio (pool start-up included, as a user pays it).
+
+``scoop-gym bench [--quick] [--out FILE.json]`` and ``scripts/bench.py`` call it.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from importlib import metadata
+
+BENCH_OBJECT = "cracker_box"
+BENCH_SCOOPS = {"ssg": "OS", "softhand": "2B"}
+"""Hand -> scoop measured in (a): each hand's reference scoop (SPEC §2 table)."""
+
+
+def machine_info() -> dict:
+    """CPU model, usable cores, Python and PyBullet versions."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.lower().startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+
+    def version(dist: str) -> str | None:
+        try:
+            return metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            return None
+
+    try:
+        load = [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        load = None
+    # The 1-minute load average before the run: other busy processes skew every figure.
+    return {"cpu": cpu, "cores": cores, "python": platform.python_version(), "pybullet": version("pybullet"),
+            "numpy": version("numpy"), "platform": platform.platform(), "load_average": load}
+
+
+def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, list[float]]:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times
+
+
+def _specs(hand: str, scoop: str, n: int, seed: int = 0) -> list:
+    from scoop_gym.design import resolve_scoop
+    from scoop_gym.objects import resolve_objects
+    from scoop_gym.trials import TrialSpec
+
+    obj = resolve_objects(BENCH_OBJECT)[0]
+    design = resolve_scoop(hand, scoop)
+    return [TrialSpec(hand, scoop, design, obj, seed + k, None, None) for k in range(n)]
+
+
+def bench_trials(hand: str, scoop: str, n: int, repeats: int) -> dict:
+    """(a) Scripted trials per second on one core."""
+    from scoop_gym.trials import run_specs
+
+    specs = _specs(hand, scoop, n)
+    run_specs(specs[:1], workers=1)  # warm-up: builds this process's env
+    outcomes: list = []
+
+    def once():
+        outcomes[:] = run_specs(specs, workers=1)
+
+    median, times = _median_time(once, repeats)
+    steps = sum(o.steps for o in outcomes)
+    return {"hand": hand, "scoop": scoop, "object": BENCH_OBJECT, "trials": n, "repeats": repeats,
+            "seconds": median, "trials_per_s_per_core": n / median, "ms_per_trial": 1e3 * median / n,
+            "control_steps_per_trial": steps / n, "successes": sum(o.success for o in outcomes),
+            "all_seconds": times}
+
+
+def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int) -> dict:
+    """(b) ``env.step`` with the hand holding still vs raw ``stepSimulation`` of the same scene."""
+    import numpy as np
+
+    from scoop_gym.control.action import encode_action
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, wall_angle=0.0, randomize=False,
+                        max_episode_steps=control_steps + 1)
+    hold = encode_action(np.zeros(3), 0.0)  # no wrist motion, fingers open
+    substeps = env.sim.settings.substeps
+    try:
+        def stepped():
+            env.reset(seed=0)
+            t0 = time.perf_counter()
+            for _ in range(control_steps):
+                env.step(hold)
+            return time.perf_counter() - t0
+
+        def raw():
+            env.reset(seed=0)
+            step = env.sim.client.stepSimulation
+            t0 = time.perf_counter()
+            for _ in range(control_steps * substeps):
+                step()
+            return time.perf_counter() - t0
+
+        stepped()  # warm-up
+        env_times = [stepped() for _ in range(repeats)]
+        raw_times = [raw() for _ in range(repeats)]
+    finally:
+        env.close()
+    t_env, t_raw = statistics.median(env_times), statistics.median(raw_times)
+    return {"hand": hand, "scoop": scoop, "control_steps": control_steps,
+            "physics_steps": control_steps * substeps, "repeats": repeats,
+            "env_seconds": t_env, "raw_seconds": t_raw,
+            "env_us_per_physics_step": 1e6 * t_env / (control_steps * substeps),
+            "raw_us_per_physics_step": 1e6 * t_raw / (control_steps * substeps),
+            "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
+
+
+def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2) -> dict:
+    """(c) The same trial list on ``workers`` processes vs one."""
+    from scoop_gym.trials import run_specs
+
+    specs = _specs(hand, scoop, n)
+    run_specs(specs[:1], workers=1)  # warm the serial env, as the pool's workers build theirs in the run
+    t1, times1 = _median_time(lambda: run_specs(specs, workers=1), repeats)
+    tn, timesn = _median_time(lambda: run_specs(specs, workers=workers), repeats)
+    return {"hand": hand, "scoop": scoop, "trials": n, "repeats": repeats, "workers": workers,
+            "serial_seconds": t1, "pool_seconds": tn, "speedup": t1 / tn, "efficiency": t1 / tn / workers,
+            "serial_all_seconds": times1, "pool_all_seconds": timesn}
+
+
+def format_report(result: dict) -> str:
+    """Human-readable lines of a ``run`` result."""
+    m = result["machine"]
+    load = m.get("load_average")
+    lines = [f"machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, PyBullet {m['pybullet']}"
+             + (f", load average {load[0]:.2f} at start" if load else ""),
+             f"mode: {'quick' if result['quick'] else 'full'}", "", "(a) scripted trials, one process:"]
+    for r in result["trials"]:
+        lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['trials_per_s_per_core']:6.2f} trials/s/core "
+                     f"({r['ms_per_trial']:.0f} ms/trial, {r['control_steps_per_trial']:.0f} control steps, "
+                     f"{r['successes']}/{r['trials']} successes)")
+    lines.append("(b) env.step vs raw stepSimulation, hand holding still:")
+    for r in result["env_overhead"]:
+        lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['env_us_per_physics_step']:6.1f} vs "
+                     f"{r['raw_us_per_physics_step']:6.1f} us/physics step -> overhead ratio "
+                     f"{r['overhead_ratio']:.3f} ({r['overhead_percent']:+.1f}%)")
+    p = result["pool"]
+    if p is None:
+        lines.append("(c) pool scaling: skipped (one core)")
+    else:
+        lines.append(f"(c) {p['trials']} {p['hand']} trials: 1 worker {p['serial_seconds']:.2f} s, "
+                     f"{p['workers']} workers {p['pool_seconds']:.2f} s -> speed-up {p['speedup']:.2f}x")
+    return "\n".join(lines)
+
+
+def run(quick: bool = False) -> dict:
+    """Run the benchmarks, print the report, return the figures.
+
+    Args:
+        quick: fewer trials and repeats (about a minute on 2 cores instead of several).
+
+    Returns:
+        ``{"machine", "quick", "trials": [(a) per hand], "env_overhead": [(b) per hand],
+        "pool": (c) or None}``.
+    """
+    trials, repeats = (6, 3) if quick else (20, 5)
+    control_steps = 80 if quick else 160
+    pool_trials = 8 if quick else 24
+    result: dict = {"machine": machine_info(), "quick": bool(quick), "trials": [], "env_overhead": [],
+                    "pool": None}
+    for hand, scoop in BENCH_SCOOPS.items():
+        result["trials"].append(bench_trials(hand, scoop, trials, repeats))
+    for hand, scoop in BENCH_SCOOPS.items():
+        result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats))
+    if result["machine"]["cores"] >= 2:
+        result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats)
+    print(format_report(result))
+    return result

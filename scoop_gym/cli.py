@@ -1,0 +1,383 @@
+"""The ``scoop-gym`` command line: one console script, one subcommand per task.
+
+Subcommands (``scoop-gym <command> --help`` lists each one's options):
+
+* ``evaluate`` — scripted scoop grasp trials per (scoop, object), success rates to JSON.
+* ``demo`` — one rendered trial: PNG frames and an animated GIF.
+* ``export-stl`` — a print-ready STL of a catalog scoop.
+* ``bench`` — throughput figures for this machine (SPEC §6).
+
+Bad names and values exit with status 2 and one line ``scoop-gym: error: ...`` on stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+PROG = "scoop-gym"
+EXIT_USAGE = 2  # argparse's status for bad arguments; used for every bad name or value
+
+
+# -- helpers ----------------------------------------------------------------------------------------
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return out
+
+
+def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> Path:
+    """Write ``obj`` as indented JSON (trailing newline), atomically."""
+    return atomic_write_bytes(path, (json.dumps(obj, indent=2) + "\n").encode("utf-8"))
+
+
+def parse_wall_angles(text: str | None) -> list[float] | None:
+    """Parse ``--wall-angles``.
+
+    Args:
+        text: ``None`` (angles drawn per trial); an integer ``K`` (``K`` evenly spaced angles
+            ``2πk/K``, k = 0..K-1, in [0, 2π)); or a comma list of angles in rad (``"0,0.8,1.6"``;
+            one number with a decimal point, ``"0.8"``, is a single angle).
+
+    Raises:
+        ValueError: Not a positive integer or a list of finite numbers.
+    """
+    if text is None:
+        return None
+    tokens = [t.strip() for t in str(text).split(",") if t.strip()]
+    if not tokens:
+        raise ValueError(f"--wall-angles: expected an integer count or a comma list of radians, got {text!r}")
+    if len(tokens) == 1 and tokens[0].lstrip("+").isdigit():
+        k = int(tokens[0])
+        if k < 1:
+            raise ValueError(f"--wall-angles: the number of angles must be >= 1, got {k}")
+        return [2.0 * math.pi * i / k for i in range(k)]
+    angles = []
+    for tok in tokens:
+        try:
+            a = float(tok)
+        except ValueError:
+            raise ValueError(f"--wall-angles: {tok!r} is not a number (radians)") from None
+        if not math.isfinite(a):
+            raise ValueError(f"--wall-angles: angles must be finite, got {tok!r}")
+        angles.append(a)
+    return angles
+
+
+def _check_gap(gap: float | None) -> float | None:
+    if gap is not None and not (math.isfinite(gap) and gap >= 0.0):
+        raise ValueError(f"--gap: the object-to-wall distance must be a finite number of m >= 0, got {gap}")
+    return gap
+
+
+def _check_positive(name: str, value: int | None) -> None:
+    if value is not None and value < 1:
+        raise ValueError(f"{name} must be >= 1, got {value}")
+
+
+def _short(name: str, width: int) -> str:
+    return name if len(name) <= width else name[: width - 1] + "~"
+
+
+def format_table(rows: Sequence[dict]) -> str:
+    """Success rates as a scoop × object table plus a per-scoop mean (rows of ``summarize``).
+
+    Several hands in ``rows`` give one block per hand.
+    """
+    blocks = []
+    hands = list(dict.fromkeys(r["hand"] for r in rows))
+    for hand in hands:
+        hand_rows = [r for r in rows if r["hand"] == hand]
+        scoops = list(dict.fromkeys(r["scoop"] for r in hand_rows))
+        objects = list(dict.fromkeys(r["object"] for r in hand_rows))
+        rate = {(r["scoop"], r["object"]): r["success_rate"] for r in hand_rows}
+        counts = {(r["scoop"], r["object"]): (r["successes"], r["trials"]) for r in hand_rows}
+        col = max(5, min(12, max(len(o) for o in objects)))
+        first = max(len(hand), *(len(s) for s in scoops))
+        names = " ".join(f"{_short(o, col):>{col}}" for o in objects)
+        header = f"{hand:<{first}} {names} {'mean':>{col}}"
+        lines = [header, "-" * len(header)]
+        for s in scoops:
+            cells = [f"{rate[(s, o)]:>{col}.0%}" if (s, o) in rate else f"{'-':>{col}}" for o in objects]
+            ok = sum(counts[(s, o)][0] for o in objects if (s, o) in counts)
+            total = sum(counts[(s, o)][1] for o in objects if (s, o) in counts)
+            mean = ok / total if total else float("nan")
+            lines.append(f"{s:<{first}} " + " ".join(cells) + f" {mean:>{col}.0%}")
+        blocks.append("\n".join(lines))
+    return "\n\n".join(blocks)
+
+
+# -- evaluate ---------------------------------------------------------------------------------------
+def _add_evaluate(sub) -> None:
+    p = sub.add_parser("evaluate", help="run scripted scoop grasp trials and write success rates",
+                       description="Run TRIALS scripted scoop grasps per (scoop, object[, wall angle]) and "
+                                   "write one JSON row per (scoop, object).")
+    p.add_argument("--hand", required=True, help="ssg or softhand")
+    p.add_argument("--scoops", default=None,
+                   help="comma list of catalog names, 'original', 'none' and catalog JSON paths "
+                        "(default: the hand's whole catalog plus none)")
+    p.add_argument("--objects", default="training",
+                   help="built-in set name, object names as a comma list, or a YAML path (default: training)")
+    p.add_argument("--trials", type=int, default=10, help="trials per condition (default: 10)")
+    p.add_argument("--seed", type=int, default=0, help="base seed; trial k uses seed + k (default: 0)")
+    p.add_argument("--wall-angles", default=None, metavar="K|A,B,...",
+                   help="an integer K: K evenly spaced wall angles in [0, 2pi); else a comma list in rad "
+                        "(write 4.0 for one angle of 4 rad); each angle gets TRIALS trials (default: one "
+                        "angle drawn per trial)")
+    p.add_argument("--gap", type=float, default=None, help="object-to-wall distance, m (default: randomized)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--no-randomize", action="store_true", help="nominal pose, friction and mass")
+    p.add_argument("--out", default=None,
+                   help="results JSON (default: runs/evaluate-HAND-seedS/results.json)")
+    p.set_defaults(func=cmd_evaluate)
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from scoop_gym.design import CATALOGS, NO_SCOOP_NAME, check_hand
+    from scoop_gym.trials import run_trials, summarize
+
+    hand = check_hand(args.hand)
+    _check_positive("--trials", args.trials)
+    _check_positive("--workers", args.workers)
+    gap = _check_gap(args.gap)
+    angles = parse_wall_angles(args.wall_angles)
+    scoops = args.scoops if args.scoops is not None else ",".join([*CATALOGS[hand], NO_SCOOP_NAME])
+    out = Path(args.out) if args.out else Path("runs") / f"evaluate-{hand}-seed{args.seed}" / "results.json"
+    outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
+                          gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize)
+    rows = summarize(outcomes)
+    atomic_write_json(out, rows)
+    print(format_table(rows))
+    print(f"\n{len(outcomes)} trials -> {out}")
+    return 0
+
+
+# -- demo -------------------------------------------------------------------------------------------
+def _add_demo(sub) -> None:
+    p = sub.add_parser("demo", help="render one scripted trial to PNG frames and an animated GIF",
+                       description="Run one scripted scoop grasp with rendering; save every k-th frame as "
+                                   "PNG and all saved frames as grasp.gif in OUT.")
+    p.add_argument("--hand", default="ssg", help="ssg or softhand (default: ssg)")
+    p.add_argument("--scoop", default="original",
+                   help="catalog name, 'original' or 'none' (default: the hand's original scoop, none on "
+                        "the SoftHand)")
+    p.add_argument("--object", default="cracker_box", help="built-in object name (default: cracker_box)")
+    p.add_argument("--wall-angle", type=float, default=None, help="wall angle, rad (default: from the seed)")
+    p.add_argument("--gap", type=float, default=None, help="object-to-wall distance, m (default: randomized)")
+    p.add_argument("--seed", type=int, default=0, help="episode seed (default: 0)")
+    p.add_argument("--every", type=int, default=3, help="save every k-th control step (default: 3)")
+    p.add_argument("--max-frames", type=int, default=None,
+                   help="stop rendering after this many frames; the trial still runs to its end")
+    p.add_argument("--out", default=None, help="output folder (default: runs/demo-HAND-SCOOP-OBJECT-seedS)")
+    p.set_defaults(func=cmd_demo)
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    import numpy as np
+    from PIL import Image
+
+    from scoop_gym.control.scripted import ScoopGraspController
+    from scoop_gym.design import NO_SCOOP_NAME, ORIGINAL_SCOOP, check_hand, resolve_scoop
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    hand = check_hand(args.hand)
+    _check_positive("--every", args.every)
+    _check_positive("--max-frames", args.max_frames)
+    gap = _check_gap(args.gap)
+    if args.wall_angle is not None and not math.isfinite(args.wall_angle):
+        raise ValueError(f"--wall-angle must be finite, got {args.wall_angle}")
+    scoop_arg = None if args.scoop.strip().lower() == NO_SCOOP_NAME else args.scoop
+    if scoop_arg is not None and scoop_arg.strip().lower() == "original" and ORIGINAL_SCOOP[hand] is None:
+        scoop_arg = None  # the SoftHand's "original" is no scoop
+    design = resolve_scoop(hand, scoop_arg)
+    scoop_name = NO_SCOOP_NAME if design is None else (design.name or "custom")
+    default_out = Path("runs") / f"demo-{hand}-{scoop_name}-{args.object}-seed{args.seed}"
+    out = Path(args.out) if args.out else default_out
+
+    env = ScoopGraspEnv(hand=hand, scoop=design, object=args.object, wall_angle=args.wall_angle, gap=gap,
+                        render_mode="rgb_array")
+    frames: list[np.ndarray] = []
+
+    def grab(step: int) -> None:
+        if step % args.every == 0 and (args.max_frames is None or len(frames) < args.max_frames):
+            frames.append(env.render())
+
+    try:
+        obs, info = env.reset(seed=args.seed)
+        controller = ScoopGraspController(env.control_dt)
+        steps = 0
+        grab(steps)
+        while True:
+            obs, _, terminated, truncated, info = env.step(controller(obs))
+            steps += 1
+            grab(steps)
+            if terminated or truncated:
+                break
+    finally:
+        env.close()
+
+    out.mkdir(parents=True, exist_ok=True)
+    images = [Image.fromarray(np.ascontiguousarray(f)) for f in frames]
+    for i, img in enumerate(images):
+        img.save(out / f"frame_{i:04d}.png")
+    gif = out / "grasp.gif"
+    if images:
+        tmp = out / ".grasp.gif.tmp"
+        frame_ms = max(20, int(round(1000 * env.control_dt * args.every)))
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=frame_ms, loop=0)
+        os.replace(tmp, gif)
+    summary = {"hand": hand, "scoop": scoop_name, "object": info["object"], "seed": args.seed,
+               "wall_angle": info["wall_angle"], "gap": info["gap"], "success": bool(info["is_success"]),
+               "failure_reason": info["failure_reason"], "final_phase": info["phase"], "steps": steps,
+               "frames": len(images)}
+    atomic_write_json(out / "summary.json", summary)
+    verdict = "success" if summary["success"] else f"failure ({summary['failure_reason']})"
+    print(f"{hand} / {scoop_name} / {info['object']} (wall {info['wall_angle']:.3f} rad, seed {args.seed}): "
+          f"{verdict} after {steps} steps; {len(images)} frames -> {gif}")
+    return 0
+
+
+# -- export-stl -------------------------------------------------------------------------------------
+def _add_export_stl(sub) -> None:
+    p = sub.add_parser("export-stl", help="write a print-ready STL (mm) of a scoop",
+                       description="Write the scoop plate with its mounting tab as a watertight STL in mm.")
+    p.add_argument("--scoop", required=True,
+                   help="catalog name (1A, 2B, OS, ...) or a catalog JSON path (then pick one with --name)")
+    p.add_argument("--hand", default=None, help="ssg or softhand (default: inferred from the catalog name)")
+    p.add_argument("--name", default=None, help="scoop name inside a catalog JSON")
+    p.add_argument("--out", default=None, help="STL file (default: scoop-NAME.stl)")
+    p.set_defaults(func=cmd_export_stl)
+
+
+def _design_for_export(scoop: str, hand: str | None, name: str | None):
+    from scoop_gym.design import (
+        CATALOGS,
+        NO_SCOOP_NAME,
+        SUPPORTED_HANDS,
+        check_hand,
+        load_catalog,
+        resolve_scoop,
+    )
+
+    if scoop.lower().endswith(".json") or Path(scoop).is_file():
+        file_hand, designs = load_catalog(scoop)
+        if hand is not None and check_hand(hand) != file_hand:
+            raise ValueError(f"--hand {hand!r} does not match catalog {scoop!r}, which is for {file_hand!r}")
+        if name is None:
+            if len(designs) != 1:
+                raise ValueError(f"catalog {scoop!r} holds {len(designs)} scoops; pick one with --name "
+                                 f"({', '.join(designs)})")
+            name = next(iter(designs))
+        if name not in designs:
+            raise ValueError(f"--name {name!r} is not in catalog {scoop!r}; names: {', '.join(designs)}")
+        return file_hand, name, designs[name]
+    if name is not None:
+        raise ValueError("--name only applies to a catalog JSON given as --scoop")
+    if scoop.strip().lower() == NO_SCOOP_NAME:
+        raise ValueError("--scoop 'none' has no part to print")
+    if hand is None:
+        owners = [h for h in SUPPORTED_HANDS if any(n.lower() == scoop.strip().lower() for n in CATALOGS[h])]
+        if len(owners) != 1:
+            known = ", ".join(f"{h}: {', '.join(CATALOGS[h])}" for h in SUPPORTED_HANDS)
+            why = "is in several catalogs" if owners else "is not a catalog scoop"
+            raise ValueError(f"--scoop {scoop!r} {why}; give --hand or a catalog JSON ({known})")
+        hand = owners[0]
+    hand = check_hand(hand)
+    design = resolve_scoop(hand, scoop)
+    if design is None:
+        raise ValueError(f"--scoop {scoop!r} is no scoop for hand {hand!r}; nothing to print")
+    return hand, design.name or scoop, design
+
+
+def cmd_export_stl(args: argparse.Namespace) -> int:
+    import trimesh
+
+    from scoop_gym.design import export_stl
+
+    hand, name, design = _design_for_export(args.scoop, args.hand, args.name)
+    out = Path(args.out) if args.out else Path(f"scoop-{name}.stl")
+    path = export_stl(design, out)
+    mesh = trimesh.load(path, file_type="stl", force="mesh")
+    dims = ", ".join(f"{k} {v:g}" for k, v in design.as_mm_deg().items())
+    print(f"{hand} scoop {name} ({dims}; mm, deg): {len(mesh.faces)} triangles, "
+          f"{mesh.volume / 1e3:.1f} cm^3, watertight={mesh.is_watertight} -> {path}")
+    return 0
+
+
+# -- bench ------------------------------------------------------------------------------------------
+def _add_bench(sub) -> None:
+    p = sub.add_parser("bench", help="measure trial throughput, env overhead and pool scaling",
+                       description="Benchmarks of SPEC §6 on this machine (medians of repeats).")
+    p.add_argument("--quick", action="store_true", help="fewer trials and repeats (about a minute)")
+    p.add_argument("--out", default=None, help="also write the figures to this JSON file")
+    p.set_defaults(func=cmd_bench)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from scoop_gym import bench
+
+    result = bench.run(quick=args.quick)
+    if args.out:
+        atomic_write_json(args.out, result)
+        print(f"-> {args.out}")
+    return 0
+
+
+# -- entry point ------------------------------------------------------------------------------------
+# Each subcommand registers its parser here; add new ones to this list.
+SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_demo, _add_export_stl, _add_bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``scoop-gym`` argument parser."""
+    from scoop_gym import __version__
+
+    parser = argparse.ArgumentParser(prog=PROG, description="Scoop grasp environments, design and evaluation "
+                                                            "for soft hands with scoops.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for add in SUBCOMMANDS:
+        add(sub)
+    return parser
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in text:
+        text = f"{text}: {exc.filename}"
+    return text or type(exc).__name__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``scoop-gym`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, OSError) as exc:
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,24 @@
+"""The action of ScoopGrasp-v0: a Cartesian wrist velocity in {W} and a closure command.
+
+``a = [v_x, v_y, v_z, c] ∈ [-1, 1]^4``: wrist velocity along x_W (into the wall), y_W
+(along it) and z_W (up), scaled by :data:`MAX_SPEED`, and the finger closure σ = (c + 1) / 2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ACTION_SIZE = 4
+MAX_SPEED = 0.2  # m/s, wrist speed at |a| = 1 (a cautious arm speed near a wall)
+
+
+def encode_action(velocity_w, sigma: float) -> np.ndarray:
+    """Action for wrist velocity ``velocity_w`` (m/s, {W}) and closure ``sigma`` ∈ [0, 1]."""
+    v = np.clip(np.asarray(velocity_w, dtype=float) / MAX_SPEED, -1.0, 1.0)
+    return np.concatenate([v, [2.0 * float(np.clip(sigma, 0.0, 1.0)) - 1.0]]).astype(np.float32)
+
+
+def decode_action(action) -> tuple[np.ndarray, float]:
+    """Wrist velocity (m/s, {W}) and closure σ of a (clipped) action."""
+    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    return a[:3] * MAX_SPEED, float((a[3] + 1.0) / 2.0)

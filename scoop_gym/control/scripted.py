@@ -1,0 +1,144 @@
+"""The reference scoop grasp controller: a hybrid force–velocity state machine.
+
+It reads only the state observation (wrist F/T, hand pose and closure, in {W}), so it
+drives ``ScoopGrasp-v0`` like any agent (``action = policy(obs)``) and runs outside the env
+on any source of :class:`~scoop_gym.control.signals.Signals`.
+
+Sequence (SPEC §2, §5): approach the wall until the normal force crosses a threshold;
+slide down at constant speed while a PI loop on the normal force sets the speed into the
+wall; stop when something below pushes back (the palm on the object, the scoop or the
+fingertips on the table) and close; lift, carry away from the wall, hold.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scoop_gym.control.action import encode_action
+from scoop_gym.control.phases import Phase
+from scoop_gym.control.signals import Signals
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Set-points, gains and timeouts of the scripted controller (SI units).
+
+    Attributes:
+        approach_speed: speed toward the wall, m/s.
+        contact_force: normal force that ends the approach, N.
+        slide_speed: downward speed along the wall, m/s.
+        normal_force: normal force held during the slide, N.
+        kp: proportional gain of the normal-force loop, (m/s)/N.
+        ki: integral gain, (m/s)/(N·s).
+        stop_force: upward force that ends the slide (something below), N, on top of wall friction.
+        close_time: time given to the fingers to close, s.
+        lift_height: how far to lift before carrying, m.
+        carry_distance: how far to carry away from the wall, m.
+        lift_speed: lift and carry speed, m/s.
+        approach_timeout, slide_timeout: per-phase timeouts, s.
+    """
+
+    approach_speed: float = 0.10
+    contact_force: float = 1.0
+    slide_speed: float = 0.06
+    normal_force: float = 2.0
+    kp: float = 0.02
+    ki: float = 0.4
+    stop_force: float = 3.0
+    close_time: float = 0.5
+    lift_height: float = 0.10
+    carry_distance: float = 0.06
+    lift_speed: float = 0.15
+    approach_timeout: float = 0.8
+    slide_timeout: float = 1.5
+
+
+class ScoopGraspController:
+    """Scripted hybrid force–velocity policy; call it on each observation.
+
+    Args:
+        control_dt: control period, s (the env's ``control_dt``).
+        gains: set-points and gains.
+    """
+
+    def __init__(self, control_dt: float, gains: ControllerGains | None = None):
+        self.dt = control_dt
+        self.gains = gains or ControllerGains()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the previous episode."""
+        self.phase = Phase.APPROACH
+        self.phase_start = 0.0
+        self.integral = 0.0
+        self.lift_start: np.ndarray | None = None
+
+    def __call__(self, obs) -> np.ndarray:
+        """Action for a state observation (or a :class:`Signals`)."""
+        s = obs if isinstance(obs, Signals) else Signals.from_array(obs)
+        if s.time <= 1e-9:
+            self.reset()
+        handler = {Phase.APPROACH: self._approach, Phase.SLIDE: self._slide, Phase.CLOSE: self._close,
+                   Phase.LIFT: self._lift}[self.phase]
+        return handler(s)
+
+    # Wall contact pushes the hand along -x_W: the normal force is -F_x.
+    @staticmethod
+    def _normal_force(s: Signals) -> float:
+        return -float(s.force[0])
+
+    def _enter(self, phase: Phase, s: Signals) -> None:
+        self.phase = phase
+        self.phase_start = s.time
+        self.integral = 0.0
+
+    def _elapsed(self, s: Signals) -> float:
+        return s.time - self.phase_start
+
+    def _approach(self, s: Signals) -> np.ndarray:
+        g = self.gains
+        if self._normal_force(s) > g.contact_force or self._elapsed(s) > g.approach_timeout:
+            self._enter(Phase.SLIDE, s)
+            return self._slide(s)
+        return encode_action([g.approach_speed, 0.0, 0.0], 0.0)
+
+    def _force_loop(self, s: Signals) -> float:
+        g = self.gains
+        error = g.normal_force - self._normal_force(s)
+        # Clamp the integral (anti-windup after an impact spike) and the resulting speed.
+        self.integral = float(np.clip(self.integral + error * self.dt, -0.1, 0.1))
+        return float(np.clip(g.kp * error + g.ki * self.integral, -0.05, 0.05))
+
+    def _slide(self, s: Signals) -> np.ndarray:
+        g = self.gains
+        # Wall friction resists the slide too: only an upward push beyond it means "something below".
+        upward = float(s.force[2])
+        if upward > g.stop_force + 0.6 * self._normal_force(s) or self._elapsed(s) > g.slide_timeout:
+            self._enter(Phase.CLOSE, s)
+            return self._close(s)
+        return encode_action([self._force_loop(s), 0.0, -g.slide_speed], 0.0)
+
+    def _close(self, s: Signals) -> np.ndarray:
+        if self._elapsed(s) > self.gains.close_time:
+            self._enter(Phase.LIFT, s)
+            self.lift_start = np.array(s.hand_position)
+            return self._lift(s)
+        # Ease off what the slide pressed into the object or the table while the fingers close.
+        upward = float(s.force[2]) - 0.6 * self._normal_force(s)
+        v_up = float(np.clip(0.004 * (upward - self.gains.stop_force), 0.0, 0.03))
+        return encode_action([0.0, 0.0, v_up], 1.0)
+
+    def _lift(self, s: Signals) -> np.ndarray:
+        # Lift and pull away from the wall together: the object leaves the wall at once, so wall
+        # friction does not hold it back, while the scoop stays between object and wall.
+        g = self.gains
+        rise = s.hand_position[2] - self.lift_start[2]
+        away = self.lift_start[0] - s.hand_position[0]
+        v = np.zeros(3)
+        if rise < g.lift_height:
+            v[2] = g.lift_speed
+        if away < g.carry_distance:
+            v[0] = -0.5 * g.lift_speed
+        return encode_action(v, 1.0)

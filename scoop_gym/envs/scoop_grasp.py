@@ -1,0 +1,376 @@
+"""ScoopGrasp-v0: one scoop grasp trial per episode."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pybullet
+from gymnasium.utils import EzPickle
+
+from scoop_gym.control.action import ACTION_SIZE, decode_action
+from scoop_gym.control.phases import Phase
+from scoop_gym.control.signals import STATE_SIZE, Signals
+from scoop_gym.design import ORIGINAL_SCOOP, ScoopDesign, resolve_scoop
+from scoop_gym.hands import get_hand
+from scoop_gym.hands.robot import Robot
+from scoop_gym.objects import ObjectSpec, resolve_objects
+from scoop_gym.scene.scene import Randomization, SceneLayout, build_scene
+from scoop_gym.scene.task import Evaluation, ScoopTask, SuccessCriteria
+from scoop_gym.sim.bullet import Sim, SolverSettings
+
+_DEFAULT = object()
+START_CLEARANCE = 0.015  # m between the hand's lowest point and the object top at the start
+START_WALL_DISTANCE = 0.02  # m between the scoop plate (or palm edge) and the wall at the start
+SETTLE_STEPS = 48  # physics steps (0.2 s at 240 Hz) for the object and the wrist to come to rest
+WRIST_LEAD = 0.004  # m the wrist target may run ahead of the hand (anti-windup when blocked)
+
+
+class ScoopGraspEnv(gym.Env, EzPickle):
+    """A soft hand with a scoop grasps an object that sits against a wall.
+
+    ## Description
+    One episode is one scoop grasp trial (SPEC §2): a soft hand — the two-finger Soft
+    ScoopGripper (``hand="ssg"``) or the Pisa/IIT SoftHand (``"softhand"``) — carries a
+    scoop plate on its palm. It starts above the object, next to the wall, rotated about
+    the vertical so that the plate is parallel to the wall (yaw γc + γs: γs turns the plate
+    about the approach axis z_H, which points down). The agent drives
+    the wrist and the fingers: approach the wall, slide the scoop down between wall and
+    object under force control, close, lift and carry. The reference policy is
+    :class:`scoop_gym.control.ScoopGraspController`.
+
+    ## Action Space
+    ``Box(-1, 1, (4,), float32)``: wrist velocity along x_W (into the wall), y_W (along the
+    wall), z_W (up), each times 0.2 m/s, and the finger closure σ = (a₃ + 1) / 2 (tendon or
+    synergy reference, 0 open, 1 closed). Held for one control step (``control_dt``, 25 ms
+    by default).
+
+    ## Observation Space
+    ``obs_mode="state"``: ``Box(-inf, inf, (26,), float32)``, SI units, task frame {W}
+    (origin on the wall face at table height, x_W into the wall, z_W up); layout in
+    :data:`scoop_gym.control.signals.STATE_LAYOUT`: phase one-hot (4), wrist force (3, N)
+    and torque (3, N·m) from the tared 6-axis F/T reading, hand position (3, m) and
+    velocity (3, m/s), closure commanded (1) and measured (1), scoop hinge deflection (1,
+    rad), perceived object height and depth (2, m), scoop length (1, m; 0 without a scoop),
+    time (1, s).
+
+    ## Rewards
+    Potential-based shaping on the object's rise toward the lift height (``5 · Δ min(rise,
+    h) / h``) plus 10 on success. Each term is in ``info["reward_terms"]``.
+
+    ## Starting State
+    The object rests in a stable pose at ``gap`` from the wall, facing it with a random
+    yaw (±10°, and a half turn with probability ½), friction ±15 % and mass ±10 % (see
+    :class:`scoop_gym.scene.scene.Randomization`). The hand is 2 cm from the wall, its
+    lowest point 1.5 cm above the object, fingers open.
+
+    ## Episode End
+    Terminated on success (object lifted 6 cm and carried 3 cm from the wall, held for
+    0.25 s), when the hand knocks the object before closing (``hit_object``), or on a
+    physics blow-up (``unstable``). Truncated after ``max_episode_steps`` control steps
+    (160 = 4 s). ``info["failure_reason"]`` names why an episode that ended failed.
+
+    ## Arguments
+    - ``hand``: ``"ssg"`` or ``"softhand"``.
+    - ``scoop``: a catalog name (``"1A"``, ``"OS"``, ``"2B"``, …), a ``ScoopDesign``, a dict of
+      its fields (SI), or ``None`` / ``"none"`` for no scoop. Default: the hand's original
+      scoop (``OS`` on the SSG, none on the SoftHand).
+    - ``object``: a built-in object or set name, an ``ObjectSpec``, a YAML or mesh path, or a
+      comma-separated list; with several objects one is drawn per reset.
+    - ``wall_angle``: γc in rad, or ``None`` to draw it uniformly in [0, 2π) per reset.
+    - ``gap``: object-to-wall distance in m, or ``None`` to draw it per reset.
+    - ``randomize``: apply the pose/friction/mass randomization (default True).
+    - ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer) or ``"human"`` (GUI).
+    - ``obs_mode``: ``"state"``.
+    - ``solver``: :class:`scoop_gym.sim.SolverSettings` (time step, iterations, substeps).
+    - ``max_episode_steps``: control steps before truncation.
+
+    ``reset(options={"scoop": ..., "object": ..., "wall_angle": ..., "gap": ...})`` changes any
+    of these for that episode and the following ones without rebuilding the env.
+
+    ## Version History
+    - v0: initial release.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 40}
+
+    def __init__(self, hand: str = "ssg", scoop: Any = _DEFAULT, object: Any = "cracker_box",
+                 wall_angle: float | None = None, gap: float | None = None, randomize: bool = True,
+                 render_mode: str | None = None, obs_mode: str = "state", solver: SolverSettings | None = None,
+                 max_episode_steps: int = 160, criteria: SuccessCriteria | None = None):
+        EzPickle.__init__(self, hand, scoop, object, wall_angle, gap, randomize, render_mode, obs_mode, solver,
+                          max_episode_steps, criteria)
+        self.hand_spec = get_hand(hand)
+        self.hand_name = self.hand_spec.name
+        if scoop is _DEFAULT:
+            scoop = ORIGINAL_SCOOP[self.hand_name]
+        self.scoop: ScoopDesign | None = resolve_scoop(self.hand_name, scoop)
+        self.objects: list[ObjectSpec] = resolve_objects(object)
+        self.wall_angle = self._check_angle(wall_angle)
+        self.gap = self._check_gap(gap)
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+        if obs_mode != "state":
+            raise ValueError(f"obs_mode must be 'state', got {obs_mode!r}")
+        if max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
+        self.render_mode = render_mode
+        self.obs_mode = obs_mode
+        self.randomization = Randomization() if randomize else Randomization.none()
+        self.max_episode_steps = int(max_episode_steps)
+        self.sim = Sim(gui=render_mode == "human", settings=solver)
+        self.control_dt = self.sim.settings.control_dt
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}
+        self.task = ScoopTask(criteria or SuccessCriteria(), self.control_dt)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_SIZE,), np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (STATE_SIZE,), np.float32)
+        self.robot: Robot | None = None
+        self.layout: SceneLayout | None = None
+        self.object: ObjectSpec | None = None
+        self._steps = 0
+        self._potential = 0.0
+        self._last_eval: Evaluation | None = None
+
+    # -- argument checks -----------------------------------------------------------------------
+    @staticmethod
+    def _check_angle(wall_angle):
+        if wall_angle is None:
+            return None
+        a = float(wall_angle)
+        if not math.isfinite(a):
+            raise ValueError(f"wall_angle must be a finite angle in rad or None, got {wall_angle!r}")
+        return a
+
+    @staticmethod
+    def _check_gap(gap):
+        if gap is None:
+            return None
+        g = float(gap)
+        if not (math.isfinite(g) and 0.0 <= g <= 0.1):
+            raise ValueError(f"gap must be in [0, 0.1] m or None, got {gap!r}")
+        return g
+
+    # -- Gymnasium API -------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"scoop", "object", "wall_angle", "gap"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; use scoop, object, wall_angle, gap")
+        if "scoop" in options:
+            self.scoop = resolve_scoop(self.hand_name, options["scoop"])
+        if "object" in options:
+            self.objects = resolve_objects(options["object"])
+        if "wall_angle" in options:
+            self.wall_angle = self._check_angle(options["wall_angle"])
+        if "gap" in options:
+            self.gap = self._check_gap(options["gap"])
+
+        rng = self.np_random
+        self.object = self.objects[int(rng.integers(len(self.objects)))] if len(self.objects) > 1 \
+            else self.objects[0]
+        wall_angle = float(rng.uniform(0.0, 2 * math.pi)) if self.wall_angle is None else self.wall_angle
+
+        self.sim.reset_world()
+        self.layout = build_scene(self.sim, self.object, wall_angle, self.gap, rng, self.randomization)
+        self.robot = self._place_hand(self.layout)
+        # Let the object settle and the hand hang still.
+        for _ in range(SETTLE_STEPS):
+            self._physics_step()
+        self._hand_start = self.robot.pose()[0]
+        com = self._object_com_w()
+        self.task.reset(com, self._object_up())
+        self._steps = 0
+        self._potential = 0.0
+        self._last_eval = None
+        signals = self._signals(Phase.APPROACH)
+        return signals.to_array(), self._info(None, {})
+
+    def step(self, action):
+        if self.robot is None:
+            raise RuntimeError("call reset() before step()")
+        action = np.asarray(action, dtype=float)
+        if action.shape != (ACTION_SIZE,):
+            raise ValueError(f"action must have shape ({ACTION_SIZE},), got {action.shape}")
+        if not np.all(np.isfinite(action)):
+            raise ValueError(f"action must be finite, got {action.tolist()}")
+        velocity_w, sigma = decode_action(action)
+        robot, layout = self.robot, self.layout
+        # Integrate the wrist target in {W}; keep it within WRIST_LEAD of the hand (anti-windup).
+        hand_w = layout.to_wall(robot.pose()[0])
+        target_w = layout.to_wall(robot.target) + velocity_w * self.control_dt
+        lead = target_w - hand_w
+        norm = np.linalg.norm(lead)
+        if norm > WRIST_LEAD:
+            target_w = hand_w + lead * (WRIST_LEAD / norm)
+        target_w[2] = max(target_w[2], 0.0)
+        robot.set_closure(sigma)
+        # Move the wrist target smoothly over the substeps: a target that jumps once per control
+        # step makes the hand accelerate in pulses that the F/T sensor would read as contacts.
+        start = robot.target
+        end = layout.from_wall(target_w)
+        n = self.sim.settings.substeps
+        for k in range(1, n + 1):
+            robot.set_wrist_target(start + (end - start) * (k / n))
+            self._physics_step()
+        self._steps += 1
+
+        evaluation = self._evaluate()
+        self._last_eval = evaluation
+        h = self.task.criteria.lift_height
+        potential = min(max(evaluation.object_rise, 0.0), h) / h
+        terms = {"lift_shaping": 5.0 * (potential - self._potential), "success": 10.0 * evaluation.is_success}
+        self._potential = potential
+        reward = float(sum(terms.values()))
+        terminated = evaluation.terminated
+        truncated = not terminated and self._steps >= self.max_episode_steps
+        failure = evaluation.failure_reason
+        if truncated and not evaluation.is_success:
+            failure = self.task.failure_reason()
+        obs = self._signals(evaluation.phase).to_array()
+        if not np.all(np.isfinite(obs)):
+            obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        return obs, reward, terminated, truncated, self._info(failure, terms, evaluation)
+
+    def render(self):
+        if self.render_mode != "rgb_array" or self.layout is None:
+            return None
+        pb = self.sim.client
+        target = self.layout.from_wall([-0.05, 0.0, 0.08])
+        view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 0.55,
+                                                    math.degrees(self.layout.wall_angle) + 120.0, -25.0, 0.0, 2)
+        proj = pb.computeProjectionMatrixFOV(50.0, 4.0 / 3.0, 0.05, 3.0)
+        _, _, rgba, _, _ = pb.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER)
+        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
+
+    def close(self):
+        self.sim.close()
+        self.robot = None
+
+    # -- internals ------------------------------------------------------------------------------
+    def _place_hand(self, layout: SceneLayout) -> Robot:
+        """Build the hand at its start pose: plate parallel to the wall, above the object."""
+        scoop = self.scoop
+        gamma_s = scoop.gamma_s if scoop is not None else 0.0
+        # {H} in a top grasp: z_H down, x_H turned by the hand yaw ψ about the world vertical.
+        # γs turns the plate about z_s = z_H, which points down: in the world the plate normal
+        # is at ψ − γs, so the plate is parallel to the wall for ψ = γc + γs.
+        gamma_h = layout.wall_angle + gamma_s
+        orientation = pybullet.getQuaternionFromEuler([math.pi, 0.0, 0.0])
+        orientation = pybullet.multiplyTransforms([0, 0, 0], pybullet.getQuaternionFromEuler([0, 0, gamma_h]),
+                                                  [0, 0, 0], orientation)[1]
+        R = np.asarray(pybullet.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        spec = self.hand_spec
+        # The hand's extent toward the wall (x_W) and below the palm, from points of {H}.
+        front = [np.array([spec.palm_center_x + sx * spec.palm_size[0] / 2, sy * spec.palm_size[1] / 2, 0.0])
+                 for sx in (-1, 1) for sy in (-1, 1)]
+        lowest = _finger_reach(spec)
+        if scoop is not None:
+            # The plate leans toward the wall at rest (hinge_stop): its tip is the front-most point.
+            lean = math.sin(spec.hinge_stop) * scoop.length
+            n = np.array([math.cos(scoop.gamma_s), math.sin(scoop.gamma_s), 0.0])
+            for side in (-1, 1):
+                edge = np.array([scoop.dx, scoop.dy, 0.0]) + side * scoop.width / 2 * np.array([-n[1], n[0], 0.0])
+                front.append(edge + n * (scoop.thickness / 2 + lean))
+            lowest = max(lowest, spec.scoop_mount_z + scoop.length)
+        x_w = layout.wall_rotation[:, 0]
+        # Place {H} so that its front-most point is START_WALL_DISTANCE from the wall and its
+        # centre line passes over the object's centre.
+        face_along_wall = max(float((R @ p) @ x_w) for p in front)
+        hand_x = -START_WALL_DISTANCE - face_along_wall
+        obj_w = layout.to_wall(layout.object_position)
+        hand_w = np.array([hand_x, obj_w[1], layout.object_height + START_CLEARANCE + lowest])
+        return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
+
+    def _physics_step(self) -> None:
+        self.robot.before_physics_step()
+        self.sim.client.stepSimulation()
+
+    def _object_com_w(self) -> np.ndarray:
+        pos, _ = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
+        return self.layout.to_wall(np.asarray(pos))
+
+    def _object_up(self) -> np.ndarray:
+        _, orn = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
+        return np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+
+    def _contact_force(self, a: str, b: str, link: int | None = None) -> float:
+        pb = self.sim.client
+        kwargs = {"bodyA": self.sim.body(a), "bodyB": self.sim.body(b)}
+        if link is not None:
+            kwargs["linkIndexA"] = link
+        return float(sum(c[9] for c in pb.getContactPoints(**kwargs)))
+
+    def _evaluate(self) -> Evaluation:
+        robot = self.robot
+        pb = self.sim.client
+        hand_pos, _ = robot.pose()
+        com_w = self._object_com_w()
+        tip = robot.scoop_tip()
+        obj_id = self.sim.body("object")
+        speeds = [np.linalg.norm(pb.getBaseVelocity(obj_id)[0]), np.linalg.norm(robot.velocity())]
+        touching_wall = len(pb.getContactPoints(bodyA=robot.id, bodyB=self.sim.body("wall"))) > 0
+        touches = len(pb.getContactPoints(bodyA=robot.id, bodyB=obj_id)) > 0
+        finite = bool(np.all(np.isfinite(com_w)) and np.all(np.isfinite(hand_pos)))
+        return self.task.update(
+            hand_z=float(hand_pos[2]), closure_command=robot.sigma, touching_wall=touching_wall,
+            object_com_w=com_w, object_up=self._object_up(), hand_touches_object=touches,
+            scoop_tip_w=None if tip is None else self.layout.to_wall(tip), object_height=self.layout.object_height,
+            max_speed=float(max(speeds)), finite=finite,
+        )
+
+    def _signals(self, phase: Phase) -> Signals:
+        robot, layout = self.robot, self.layout
+        R = layout.wall_rotation
+        wrench = robot.wrench()
+        pos, _ = robot.pose()
+        return Signals(
+            phase=phase,
+            force=R.T @ wrench[:3],
+            torque=R.T @ wrench[3:],
+            hand_position=layout.to_wall(pos),
+            hand_velocity=R.T @ robot.velocity(),
+            closure_command=robot.sigma,
+            closure=robot.closure(),
+            hinge=robot.hinge_angle(),
+            object_size=np.array([layout.object_height, layout.object_depth]),
+            scoop_length=0.0 if self.scoop is None else self.scoop.length,
+            time=self._steps * self.control_dt,
+        )
+
+    def _info(self, failure: str | None, terms: dict, evaluation: Evaluation | None = None) -> dict:
+        phase = evaluation.phase if evaluation is not None else Phase.APPROACH
+        contacts = {}
+        if self.robot is not None:
+            contacts = {
+                "hand_wall": self._contact_force("hand", "wall"),
+                "hand_object": self._contact_force("hand", "object"),
+                "object_table": self._contact_force("object", "table"),
+                "object_wall": self._contact_force("object", "wall"),
+            }
+            if self.robot.body.scoop_link is not None:
+                contacts["scoop_object"] = self._contact_force("hand", "object", self.robot.body.scoop_link)
+        return {
+            "phase": phase.name.lower(),
+            "is_success": bool(evaluation.is_success) if evaluation is not None else False,
+            "failure_reason": failure,
+            "contact_forces": contacts,
+            "object": self.object.name if self.object is not None else None,
+            "wall_angle": self.layout.wall_angle if self.layout is not None else None,
+            "gap": self.layout.gap if self.layout is not None else None,
+            "object_rise": evaluation.object_rise if evaluation is not None else 0.0,
+            "reward_terms": terms,
+        }
+
+
+def _finger_reach(spec) -> float:
+    """Lowest point of the open fingers below the palm (z_H), m."""
+    lowest = 0.0
+    for finger in spec.fingers:
+        R = np.asarray(pybullet.getMatrixFromQuaternion(pybullet.getQuaternionFromEuler(finger.base_rpy)))
+        R = R.reshape(3, 3)
+        length = sum(j.length for j in finger.joints)
+        lowest = max(lowest, finger.base[2] + (R @ np.array([0.0, 0.0, length]))[2])
+    return lowest

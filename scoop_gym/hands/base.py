@@ -1,0 +1,325 @@
+"""Soft hands as pseudo-rigid-body chains, built programmatically.
+
+Frames. The hand frame {H} has its origin at the centre of the palm surface; z_H is the
+approach direction (out of the palm, pointing down in a top grasp), x_H points from the
+finger side toward the scoop side, y_H = z_H × x_H. The palm occupies z_H ∈ [-palm_z, 0].
+
+Model (docs/modelling.md). Each phalanx is a rigid box on a revolute joint. A joint is
+driven by PyBullet's implicit position motor toward its reference angle with a torque
+limit: free, the finger follows its reference; blocked by a contact, each joint presses
+with at most its torque limit and the next joints keep closing, so fingers wrap around
+objects and stop independently. This is how both underactuation schemes behave at the
+joint level: the SSG's tendon (equal tension through a differential, torque = moment arm
+× tension) and the SoftHand's adaptive synergy (torque = joint stiffness × (σ q_syn − q)).
+The implicit motor is used instead of explicit spring torques because a 10 g phalanx on a
+0.5 N·m/rad spring is unstable under explicit integration at 240 Hz.
+
+The scoop is a thin rigid plate on a passive hinge about its width axis: a hard stop keeps
+it from swinging toward the wall, a torque-limited spring lets the wall push its tip back
+toward the fingers (the flexible hinge of the SSG, the adapter's hinge on the SoftHand).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet
+
+from scoop_gym.design.scoop import ScoopDesign
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    """One compliant joint and the phalanx it carries.
+
+    Attributes:
+        length: phalanx length along the link's z axis, m (0 for a massless abduction link).
+        width: phalanx width (along y of the link), m.
+        thickness: phalanx thickness (along x of the link), m.
+        mass: phalanx mass, kg.
+        axis: joint axis in the link frame.
+        closed: joint angle at full closure (synergy / tendon reference at σ = 1), rad.
+        lower: lower joint limit, rad.
+        upper: upper joint limit, rad.
+        max_torque: torque limit of the joint's drive, N·m.
+        passive: a passive spring joint (abduction): reference 0 whatever σ.
+    """
+
+    length: float
+    width: float
+    thickness: float
+    mass: float
+    axis: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    closed: float = 1.2
+    lower: float = -0.2
+    upper: float = 1.6
+    max_torque: float = 0.3
+    passive: bool = False
+
+
+@dataclass(frozen=True)
+class FingerSpec:
+    """A finger: a chain of joints from a base point on the palm.
+
+    Attributes:
+        name: finger name.
+        base: position of the first joint in {H}, m.
+        base_rpy: orientation of the first joint frame in {H} (roll, pitch, yaw), rad.
+            With zero rotation the finger points along +z_H and flexes toward +x_H.
+        joints: the joints from proximal to distal.
+    """
+
+    name: str
+    base: tuple[float, float, float]
+    base_rpy: tuple[float, float, float]
+    joints: tuple[JointSpec, ...]
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """Geometry, masses and drive limits of one hand.
+
+    Attributes:
+        name: hand id (``"ssg"`` or ``"softhand"``).
+        palm_size: palm box (x, y, z) size, m.
+        palm_mass: kg.
+        palm_center_x: x_H of the palm box's centre, m ({H} is the grasp centre, which on the
+            SoftHand lies toward the scoop side of the palm).
+        fingers: the fingers.
+        finger_friction: friction multiplier of the finger pads (silicone).
+        drive_gain: position gain of the joint drives (fraction of the angle error corrected
+            per physics step before the torque limit applies; sets the closing speed).
+        scoop_mount_z: z_H of the scoop hinge (negative: above the palm surface), m.
+        hinge_stiffness: torsional stiffness of the scoop hinge, N·m/rad.
+        hinge_damping: its viscous damping, N·m·s/rad.
+        hinge_preload: spring rest angle beyond the hard stop, rad (preloads the plate on its stop).
+        hinge_stop: the hard stop, rad: the plate's tip leans this much toward the wall at rest,
+            so the tip touches first and the hinge spring sets the normal force.
+        hinge_range: how far the hinge can yield toward the fingers past parallel, rad.
+        plate_stiffness: contact stiffness of the scoop plate (its bending), N/m.
+        plate_damping: its contact damping, N·s/m.
+        pad_stiffness: contact stiffness of the soft finger pads and palm, N/m.
+        pad_damping: their contact damping, N·s/m.
+        scoop_friction: friction multiplier of the scoop plate (ABS); PyBullet multiplies
+            the two bodies' coefficients, see docs/modelling.md.
+        color: RGBA of the hand.
+    """
+
+    name: str
+    palm_size: tuple[float, float, float]
+    palm_mass: float
+    palm_center_x: float
+    fingers: tuple[FingerSpec, ...]
+    finger_friction: float = 1.6
+    drive_gain: float = 0.3
+    scoop_mount_z: float = -0.005
+    hinge_stiffness: float = 2.0
+    hinge_damping: float = 0.01
+    hinge_preload: float = 0.03
+    hinge_stop: float = 0.05
+    hinge_range: float = 0.5
+    scoop_friction: float = 0.8
+    plate_stiffness: float = 3000.0
+    plate_damping: float = 30.0
+    pad_stiffness: float = 4000.0
+    pad_damping: float = 40.0
+    color: tuple[float, float, float, float] = (0.25, 0.25, 0.28, 1.0)
+    meta: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of finger joints (excluding the scoop hinge)."""
+        return sum(len(f.joints) for f in self.fingers)
+
+
+SCOOP_COLOR = (0.95, 0.55, 0.1, 1.0)
+
+
+def _box(pb, half, offset=(0.0, 0.0, 0.0), color=None):
+    col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, collisionFramePosition=offset)
+    vis = -1
+    if color is not None:
+        vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, visualFramePosition=offset,
+                                   rgbaColor=color)
+    return col, vis
+
+
+def _box_inertia(mass, size):
+    x, y, z = size
+    return [mass / 12 * (y * y + z * z), mass / 12 * (x * x + z * z), mass / 12 * (x * x + y * y)]
+
+
+@dataclass
+class HandBody:
+    """A hand instantiated in a PyBullet world.
+
+    Attributes:
+        body: PyBullet body id.
+        finger_joints: joint indices of the finger joints, in spec order.
+        scoop_joint: joint index of the scoop hinge, or None without a scoop.
+        scoop_link: link index of the scoop plate, or None.
+        closed_angles: reference angle of each finger joint at σ = 1, rad.
+        passive: mask of passive (abduction) joints.
+        max_torques: drive torque limit of each finger joint, N·m.
+        fingertip_links: link index of each finger's distal phalanx.
+        mass: total mass, kg.
+    """
+
+    body: int
+    finger_joints: list[int]
+    scoop_joint: int | None
+    scoop_link: int | None
+    closed_angles: np.ndarray
+    passive: np.ndarray
+    max_torques: np.ndarray
+    fingertip_links: list[int]
+    mass: float
+
+
+def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientation) -> HandBody:
+    """Create the hand (and its scoop) as one multibody whose base frame is {H}.
+
+    Args:
+        pb: the world's BulletClient.
+        spec: the hand.
+        scoop: the scoop design, or None for no scoop.
+        position: {H} origin in the world, m.
+        orientation: {H} orientation in the world, quaternion (x, y, z, w).
+
+    Returns:
+        The built hand; its drives are configured open (σ = 0).
+    """
+    px, py, pz = spec.palm_size
+    palm_col, palm_vis = _box(pb, [px / 2, py / 2, pz / 2], (spec.palm_center_x, 0.0, -pz / 2), spec.color)
+
+    masses, cols, viss, poss, orns, inertial_pos, parents, types, axes = [], [], [], [], [], [], [], [], []
+    closed, passive, torques, tips, finger_joints = [], [], [], [], []
+    scoop_joint = scoop_link = None
+
+    def add_link(mass, col, vis, pos, orn, com, parent, jtype, axis):
+        masses.append(mass)
+        cols.append(col)
+        viss.append(vis)
+        poss.append(pos)
+        orns.append(orn)
+        inertial_pos.append(com)
+        parents.append(parent)
+        types.append(jtype)
+        axes.append(axis)
+        return len(masses) - 1  # link index == joint index
+
+    if scoop is not None:
+        t, w, l = scoop.thickness, scoop.width, scoop.length
+        col, vis = _box(pb, [t / 2, w / 2, l / 2], (0.0, 0.0, l / 2), SCOOP_COLOR)
+        orn = pybullet.getQuaternionFromEuler([0.0, 0.0, scoop.gamma_s])
+        # The plate's mid-plane passes through the scoop centre (dx, dy).
+        hinge = [scoop.dx, scoop.dy, spec.scoop_mount_z]
+        scoop_link = add_link(scoop.mass, col, vis, hinge, orn, [0.0, 0.0, l / 2], 0,
+                              pybullet.JOINT_REVOLUTE, [0.0, 1.0, 0.0])
+        scoop_joint = scoop_link
+
+    for finger in spec.fingers:
+        parent = 0
+        pos = list(finger.base)
+        orn = pybullet.getQuaternionFromEuler(finger.base_rpy)
+        for j in finger.joints:
+            if j.length > 0:
+                col, vis = _box(pb, [j.thickness / 2, j.width / 2, j.length / 2], (0.0, 0.0, j.length / 2),
+                                spec.color)
+            else:
+                col, vis = -1, -1
+            idx = add_link(j.mass, col, vis, pos, orn, [0.0, 0.0, j.length / 2], parent,
+                           pybullet.JOINT_REVOLUTE, list(j.axis))
+            finger_joints.append(idx)
+            closed.append(0.0 if j.passive else j.closed)
+            passive.append(j.passive)
+            torques.append(j.max_torque)
+            parent = idx + 1  # createMultiBody counts parents from 1 (0 is the base)
+            pos = [0.0, 0.0, j.length]
+            orn = [0.0, 0.0, 0.0, 1.0]
+        tips.append(len(masses) - 1)
+
+    body = pb.createMultiBody(
+        baseMass=spec.palm_mass,
+        baseCollisionShapeIndex=palm_col,
+        baseVisualShapeIndex=palm_vis,
+        basePosition=list(position),
+        baseOrientation=list(orientation),
+        # Keep the base's inertial frame at {H}: PyBullet reports and constrains a base at its
+        # inertial frame, and the wrist acts at {H}. (The palm's COM is 15 mm off: immaterial
+        # for a wrist-held palm.)
+        baseInertialFramePosition=[0.0, 0.0, 0.0],
+        linkMasses=masses,
+        linkCollisionShapeIndices=cols,
+        linkVisualShapeIndices=viss,
+        linkPositions=poss,
+        linkOrientations=orns,
+        linkInertialFramePositions=inertial_pos,
+        linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]] * len(masses),
+        linkParentIndices=parents,
+        linkJointTypes=types,
+        linkJointAxis=axes,
+    )
+    # Explicit inertias would need createMultiBody's box-derived defaults overridden per link;
+    # PyBullet derives them from the collision boxes, which is what we want. Abduction links
+    # have no shape: give them a tiny inertia so the solver stays well conditioned.
+    for link, col in enumerate(cols):
+        if col == -1:
+            pb.changeDynamics(body, link, localInertiaDiagonal=[2e-6, 2e-6, 2e-6])
+    soft = {"contactStiffness": spec.pad_stiffness, "contactDamping": spec.pad_damping}
+    pb.changeDynamics(body, -1, lateralFriction=spec.finger_friction, **soft)
+    for idx in finger_joints:
+        pb.changeDynamics(body, idx, lateralFriction=spec.finger_friction, jointDamping=0.0, **soft)
+    specs = [j for f in spec.fingers for j in f.joints]
+    for idx, j in zip(finger_joints, specs, strict=True):
+        pb.changeDynamics(body, idx, jointLowerLimit=j.lower, jointUpperLimit=j.upper, jointLimitForce=50.0)
+    if scoop_joint is not None:
+        # The plate's own flexibility (ABS-M30 "flexible enough to comply with the wall") as a
+        # compliant contact: near the hinge the spring gives no compliance.
+        pb.changeDynamics(body, scoop_link, lateralFriction=spec.scoop_friction,
+                          contactStiffness=spec.plate_stiffness, contactDamping=spec.plate_damping,
+                          jointLowerLimit=-spec.hinge_range, jointUpperLimit=spec.hinge_stop,
+                          jointLimitForce=200.0)
+
+    total_mass = spec.palm_mass + sum(masses)
+    hand = HandBody(body, finger_joints, scoop_joint, scoop_link, np.asarray(closed), np.asarray(passive),
+                    np.asarray(torques), tips, total_mass)
+    # The scoop hinge is a torsional spring applied each physics step (see hinge_torque): its
+    # default velocity motor must be switched off or it would act as a brake.
+    if scoop_joint is not None:
+        pb.setJointMotorControl2(body, scoop_joint, pybullet.VELOCITY_CONTROL, force=0.0)
+    set_closure(pb, hand, spec, 0.0)
+    return hand
+
+
+def set_closure(pb, hand: HandBody, spec: HandSpec, sigma: float) -> None:
+    """Drive the fingers toward closure ``sigma`` ∈ [0, 1] (0 open, 1 fully closed).
+
+    Passive joints are held at 0 by their spring whatever ``sigma``.
+    """
+    targets = (np.clip(sigma, 0.0, 1.0) * hand.closed_angles).tolist()
+    n = len(hand.finger_joints)
+    pb.setJointMotorControlArray(
+        hand.body,
+        hand.finger_joints,
+        pybullet.POSITION_CONTROL,
+        targetPositions=targets,
+        forces=hand.max_torques.tolist(),
+        positionGains=[spec.drive_gain] * n,
+        velocityGains=[1.0] * n,
+    )
+
+
+def hinge_torque(pb, hand: HandBody, spec: HandSpec) -> None:
+    """Apply the scoop hinge's spring–damper torque for the coming physics step.
+
+    Explicit is stable here: the plate (≈30 g, 0.1 m) on 2 N·m/rad has ω·dt ≈ 0.5 at 240 Hz.
+    The hard stop is PyBullet's joint limit, which is itself compliant (about 8 N·m/rad
+    beyond the stop under a grasp's squeeze): docs/modelling.md.
+    """
+    if hand.scoop_joint is None:
+        return
+    q, qd = pb.getJointState(hand.body, hand.scoop_joint)[:2]
+    tau = -spec.hinge_stiffness * (q - spec.hinge_stop - spec.hinge_preload) - spec.hinge_damping * qd
+    pb.setJointMotorControl2(hand.body, hand.scoop_joint, pybullet.TORQUE_CONTROL, force=tau)

@@ -1,0 +1,111 @@
+"""A hand on a floating wrist: the arm is not simulated, a constraint drives the palm.
+
+The wrist constraint pulls the hand base {H} toward a target pose with at most
+``WRIST_MAX_FORCE``, as a stiff position-controlled arm would. The wrist's 6-axis
+force–torque reading is the external wrench the world applies to the hand through its
+contacts (normal and friction forces, torques about {H}'s origin): what a gravity-
+compensated F/T sensor reads in quasi-static motion. The constraint's own reaction is not
+used: on the 19-joint SoftHand it carries solver noise of tens of newtons.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+
+from scoop_gym.design.scoop import ScoopDesign
+from scoop_gym.hands.base import HandBody, HandSpec, build_hand, hinge_torque, set_closure
+from scoop_gym.sim.bullet import Sim
+
+WRIST_MAX_FORCE = 60.0  # N; a light arm (UR5/iiwa class) pushes harder, a hand needs no more
+
+
+class Robot:
+    """One hand with its scoop, mounted on a floating wrist, in one world.
+
+    Args:
+        sim: the world.
+        spec: the hand.
+        scoop: the scoop, or None.
+        position: initial {H} origin, m (world).
+        orientation: initial {H} orientation, quaternion xyzw (world).
+        name: body name in ``sim``.
+    """
+
+    def __init__(self, sim: Sim, spec: HandSpec, scoop: ScoopDesign | None, position, orientation,
+                 name: str = "hand"):
+        self.sim = sim
+        self.spec = spec
+        self.scoop = scoop
+        pb = sim.client
+        self.body: HandBody = build_hand(pb, spec, scoop, position, orientation)
+        self.id = sim.add(name, self.body.body)
+        self.orientation = tuple(orientation)
+        self.target = np.asarray(position, dtype=float)
+        self.constraint = pb.createConstraint(self.id, -1, -1, -1, pybullet.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                              list(position), childFrameOrientation=list(orientation))
+        pb.changeConstraint(self.constraint, list(position), list(orientation), maxForce=WRIST_MAX_FORCE)
+        self.sigma = 0.0
+
+    # -- commands --------------------------------------------------------------------------------
+    def set_wrist_target(self, position) -> None:
+        """Move the wrist target to ``position`` (m, world); the orientation stays fixed."""
+        self.target = np.asarray(position, dtype=float)
+        self.sim.client.changeConstraint(self.constraint, self.target.tolist(), list(self.orientation),
+                                         maxForce=WRIST_MAX_FORCE)
+
+    def set_closure(self, sigma: float) -> None:
+        """Drive the fingers toward closure ``sigma`` ∈ [0, 1]."""
+        sigma = float(np.clip(sigma, 0.0, 1.0))
+        if sigma != self.sigma:
+            self.sigma = sigma
+            set_closure(self.sim.client, self.body, self.spec, sigma)
+
+    def before_physics_step(self) -> None:
+        """Per-physics-step forces (the scoop hinge spring)."""
+        hinge_torque(self.sim.client, self.body, self.spec)
+
+    # -- readings -------------------------------------------------------------------------------
+    def wrench(self) -> np.ndarray:
+        """External wrench on the hand: force (N) and torque about {H}'s origin (N·m), world axes."""
+        origin = np.asarray(self.sim.client.getBasePositionAndOrientation(self.id)[0])
+        force = np.zeros(3)
+        torque = np.zeros(3)
+        for c in self.sim.client.getContactPoints(bodyA=self.id):
+            # Normal on B points from B to A and pushes the hand away; PyBullet reports the
+            # friction directions so that they act on A as given (checked by sliding on the table).
+            f = c[9] * np.asarray(c[7]) + c[10] * np.asarray(c[11]) + c[12] * np.asarray(c[13])
+            force += f
+            torque += np.cross(np.asarray(c[5]) - origin, f)
+        return np.concatenate([force, torque])
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """{H} origin (m) and orientation (xyzw) in the world."""
+        pos, orn = self.sim.client.getBasePositionAndOrientation(self.id)
+        return np.asarray(pos), np.asarray(orn)
+
+    def velocity(self) -> np.ndarray:
+        """Linear velocity of {H}, m/s (world)."""
+        return np.asarray(self.sim.client.getBaseVelocity(self.id)[0])
+
+    def closure(self) -> float:
+        """Measured closure: mean over active joints of angle / closed angle, ≈ σ when free."""
+        b = self.body
+        active = ~b.passive
+        q = np.array([s[0] for s in self.sim.client.getJointStates(b.body, b.finger_joints)])
+        return float(np.mean(q[active] / b.closed_angles[active]))
+
+    def hinge_angle(self) -> float:
+        """Scoop hinge deflection, rad (≤ 0: the plate yields toward the fingers); 0 without a scoop."""
+        if self.body.scoop_joint is None:
+            return 0.0
+        return float(self.sim.client.getJointState(self.body.body, self.body.scoop_joint)[0])
+
+    def scoop_tip(self) -> np.ndarray | None:
+        """World position of the centre of the scoop's free edge (m), or None without a scoop."""
+        if self.body.scoop_link is None:
+            return None
+        state = self.sim.client.getLinkState(self.id, self.body.scoop_link, computeForwardKinematics=True)
+        pos, orn = np.asarray(state[4]), state[5]
+        R = np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return pos + R[:, 2] * self.scoop.length

@@ -1,0 +1,33 @@
+"""The Soft ScoopGripper (SSG): two tendon-driven soft fingers facing a passive scoop.
+
+Dimensions follow the published SSG prototype (two modular soft fingers of three
+~33 mm phalanges on a ~80 × 70 mm palm, ~0.3 kg) as described in docs/modelling.md;
+the native scoop is catalog entry ``OS``.
+"""
+
+from __future__ import annotations
+
+from scoop_gym.hands.base import FingerSpec, HandSpec, JointSpec
+
+# Proximal to distal: a tendon of tension T through moment arms r_i gives torque r_i T;
+# 30 N of tendon tension over 16/12/8 mm arms -> 0.48/0.36/0.24 N·m.
+_PHALANGES = (
+    JointSpec(length=0.036, width=0.020, thickness=0.016, mass=0.016, closed=0.75, lower=-0.1, upper=1.2,
+              max_torque=0.48),
+    JointSpec(length=0.033, width=0.020, thickness=0.016, mass=0.014, closed=0.75, lower=-0.1, upper=1.2,
+              max_torque=0.36),
+    JointSpec(length=0.030, width=0.020, thickness=0.016, mass=0.012, closed=0.65, lower=-0.1, upper=1.2,
+              max_torque=0.24),
+)
+
+# Fingers hang along +z_H, tilted 0.35 rad (20°) away from the scoop when open.
+SSG = HandSpec(
+    name="ssg",
+    palm_size=(0.090, 0.075, 0.030),
+    palm_mass=0.22,
+    palm_center_x=0.0,
+    fingers=(
+        FingerSpec("left", base=(-0.032, 0.021, 0.0), base_rpy=(0.0, -0.35, 0.0), joints=_PHALANGES),
+        FingerSpec("right", base=(-0.032, -0.021, 0.0), base_rpy=(0.0, -0.35, 0.0), joints=_PHALANGES),
+    ),
+)

@@ -1,0 +1,187 @@
+"""Create PyBullet bodies from :class:`~scoop_gym.objects.spec.ObjectSpec`.
+
+The body's base (link) frame is the object's resting frame: z up, lowest point at z = 0, footprint centred.
+Note that PyBullet's ``getBasePositionAndOrientation`` reports the *inertial* frame (centre of mass); use
+:func:`resting_pose` to read the base frame back.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import zlib
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import trimesh
+from scipy.spatial.transform import Rotation
+
+from scoop_gym.objects import geometry
+from scoop_gym.objects.decomposition import COLLISION_MARGIN, clip_hull, convex_parts_file
+from scoop_gym.objects.spec import ObjectSpec
+
+ROLLING_FRICTION = 1e-4
+"""Rolling friction coefficient, m (small: a ball on a table slows down, but still rolls)."""
+
+SPINNING_FRICTION = 1e-3
+"""Spinning (torsional) friction coefficient, m (small; damps spinning about the contact normal)."""
+
+_LYING = (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5))  # +90 deg about y: cylinder axis z -> x
+_PALETTE = (  # muted colours, picked per object name so that renders are stable
+    (0.85, 0.33, 0.10, 1.0),
+    (0.93, 0.69, 0.13, 1.0),
+    (0.47, 0.67, 0.19, 1.0),
+    (0.30, 0.75, 0.93, 1.0),
+    (0.00, 0.45, 0.74, 1.0),
+    (0.49, 0.18, 0.56, 1.0),
+    (0.64, 0.08, 0.18, 1.0),
+    (0.60, 0.60, 0.60, 1.0),
+    (0.80, 0.55, 0.40, 1.0),
+    (0.25, 0.55, 0.45, 1.0),
+)
+
+
+def spawn_object(
+    pb: Any,
+    spec: ObjectSpec,
+    position_xy: Sequence[float] = (0.0, 0.0),
+    yaw: float = 0.0,
+    cache_dir: str | os.PathLike | None = None,
+) -> int:
+    """Create ``spec`` as a dynamic body resting on the plane z = 0.
+
+    Primitives use native collision shapes; bowls, mugs and concave meshes use a V-HACD decomposition
+    cached in ``cache_dir``; convex meshes use their convex hull directly.
+
+    Args:
+        pb: the ``pybullet_utils.bullet_client.BulletClient`` to build in (never the global pybullet state).
+        spec: the object.
+        position_xy: ``(x, y)`` of the resting-frame origin in the world, m.
+        yaw: rotation about the world z axis, rad.
+        cache_dir: folder for decompositions (default ``$SCOOP_GYM_CACHE/vhacd``, else
+            ``~/.cache/scoop_gym/vhacd``).
+
+    Returns:
+        The PyBullet body id.
+
+    Raises:
+        TypeError: ``spec`` is not an ObjectSpec.
+        ValueError: non-finite or malformed position or yaw.
+    """
+    if not isinstance(spec, ObjectSpec):
+        raise TypeError(f"spec must be an ObjectSpec, got {type(spec).__name__}")
+    xy = np.asarray(position_xy, dtype=float)
+    if xy.shape != (2,) or not np.all(np.isfinite(xy)):
+        raise ValueError(f"position_xy must be two finite numbers (m), got {position_xy!r}")
+    if not math.isfinite(float(yaw)):
+        raise ValueError(f"yaw must be finite (rad), got {yaw!r}")
+    moments, axes = _principal_inertia(spec.inertia)
+    body = pb.createMultiBody(
+        baseMass=spec.mass,
+        baseCollisionShapeIndex=_collision_shape(pb, spec, cache_dir),
+        baseVisualShapeIndex=_visual_shape(pb, spec),
+        basePosition=(float(xy[0]), float(xy[1]), 0.0),
+        baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, float(yaw))),
+        baseInertialFramePosition=spec.com.tolist(),
+        baseInertialFrameOrientation=axes,
+    )
+    pb.changeDynamics(
+        body,
+        -1,
+        lateralFriction=spec.friction,
+        rollingFriction=ROLLING_FRICTION,
+        spinningFriction=SPINNING_FRICTION,
+        restitution=0.0,
+        localInertiaDiagonal=moments,
+    )
+    if spec.shape in ("bowl", "mug", "mesh"):
+        pb.changeDynamics(body, -1, collisionMargin=COLLISION_MARGIN)
+    return body
+
+
+def object_mesh(spec: ObjectSpec) -> trimesh.Trimesh:
+    """A new triangle mesh of ``spec`` in its resting frame, m (free to modify)."""
+    return geometry.shape_mesh(spec.shape, spec.params).copy()
+
+
+def resting_pose(pb: Any, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """World pose ``(position, quaternion xyzw)`` of a body's base frame (= the object's resting frame)."""
+    com_pos, com_orn = pb.getBasePositionAndOrientation(body)
+    local_pos, local_orn = pb.getDynamicsInfo(body, -1)[3:5]
+    inv_pos, inv_orn = pb.invertTransform(local_pos, local_orn)
+    return pb.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
+
+
+def world_hull_points(pb: Any, body: int, spec: ObjectSpec) -> np.ndarray:
+    """The spec's hull points at the body's current pose, ``(N, 3)`` in the world frame, m."""
+    pos, orn = resting_pose(pb, body)
+    rot = np.asarray(pb.getMatrixFromQuaternion(orn), dtype=float).reshape(3, 3)
+    return spec.hull_points() @ rot.T + np.asarray(pos)
+
+
+def _collision_shape(pb: Any, spec: ObjectSpec, cache_dir: str | os.PathLike | None) -> int:
+    p = spec.params
+    if spec.shape == "sphere":
+        return pb.createCollisionShape(
+            pb.GEOM_SPHERE, radius=p["radius"], collisionFramePosition=spec.com.tolist()
+        )
+    if spec.shape == "cylinder":
+        orn = _LYING if p["pose"] == "lying" else (0.0, 0.0, 0.0, 1.0)
+        return pb.createCollisionShape(
+            pb.GEOM_CYLINDER,
+            radius=p["radius"],
+            height=p["height"],
+            collisionFramePosition=spec.com.tolist(),
+            collisionFrameOrientation=orn,
+        )
+    if spec.shape == "box":
+        half = [s / 2.0 for s in p["size"]]
+        return pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=half, collisionFramePosition=spec.com.tolist()
+        )
+    # Meshes: convex hulls that Bullet inflates by COLLISION_MARGIN, hence clipped to the shrunk bounding box.
+    if not spec.is_concave:  # convex mesh: PyBullet builds the hull of the given vertices
+        hull = clip_hull(spec.hull_points(), spec.bounds)
+        return pb.createCollisionShape(pb.GEOM_MESH, vertices=hull.vertices.tolist())
+    parts = convex_parts_file(pb, geometry.shape_mesh(spec.shape, p), cache_dir)
+    # flags=0: PyBullet makes one convex hull per `o` group of the OBJ (a compound), which a dynamic body
+    # needs; GEOM_FORCE_CONCAVE_TRIMESH would give a static-only triangle mesh.
+    return pb.createCollisionShape(pb.GEOM_MESH, fileName=str(parts), meshScale=[1.0, 1.0, 1.0], flags=0)
+
+
+def _visual_shape(pb: Any, spec: ObjectSpec) -> int:
+    p, rgba = spec.params, _PALETTE[zlib.crc32(spec.name.encode()) % len(_PALETTE)]
+    if spec.shape == "sphere":
+        return pb.createVisualShape(
+            pb.GEOM_SPHERE, radius=p["radius"], visualFramePosition=spec.com.tolist(), rgbaColor=rgba
+        )
+    if spec.shape == "cylinder":
+        orn = _LYING if p["pose"] == "lying" else (0.0, 0.0, 0.0, 1.0)
+        return pb.createVisualShape(
+            pb.GEOM_CYLINDER,
+            radius=p["radius"],
+            length=p["height"],
+            visualFramePosition=spec.com.tolist(),
+            visualFrameOrientation=orn,
+            rgbaColor=rgba,
+        )
+    if spec.shape == "box":
+        half = [s / 2.0 for s in p["size"]]
+        return pb.createVisualShape(
+            pb.GEOM_BOX, halfExtents=half, visualFramePosition=spec.com.tolist(), rgbaColor=rgba
+        )
+    mesh = geometry.shape_mesh(spec.shape, p)
+    return pb.createVisualShape(
+        pb.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.faces.ravel().tolist(), rgbaColor=rgba
+    )
+
+
+def _principal_inertia(tensor: np.ndarray) -> tuple[list[float], list[float]]:
+    """Principal moments (kg·m²) and the quaternion (xyzw) of the principal axes in the resting frame."""
+    moments, axes = np.linalg.eigh(np.asarray(tensor, dtype=float))
+    if np.allclose(tensor, np.diag(np.diag(tensor)), atol=1e-6 * float(np.abs(tensor).max())):
+        return np.diag(tensor).tolist(), [0.0, 0.0, 0.0, 1.0]  # already principal: keep the frame's axes
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] = -axes[:, 2]
+    return np.clip(moments, 1e-12, None).tolist(), Rotation.from_matrix(axes).as_quat().tolist()

@@ -1,0 +1,158 @@
+"""The scoop grasp task: which phase the trial is in, whether it succeeded, and why not.
+
+The task watches the physical state only (not the controller's intentions), so it judges
+a scripted policy and a learning agent alike. Success (SPEC §2): the object is picked up
+and carried to the final position without falling — here, its centre of mass is at least
+``lift_height`` above where it started and ``carry_distance`` farther from the wall, the
+hand touches it, and this lasts ``hold_time``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from scoop_gym.control.phases import Phase
+
+
+@dataclass(frozen=True)
+class SuccessCriteria:
+    """Thresholds of the success test and the failure detectors (SI units).
+
+    Attributes:
+        lift_height: COM rise that counts as lifted, m.
+        carry_distance: COM displacement away from the wall that counts as carried, m.
+        hold_time: how long both must hold, s.
+        knock_distance: object displacement before closing that counts as knocked, m.
+        knock_tilt: object tilt before closing that counts as knocked, rad.
+        max_speed: any body faster than this is a physics blow-up, m/s.
+    """
+
+    lift_height: float = 0.06
+    carry_distance: float = 0.03
+    hold_time: float = 0.25
+    knock_distance: float = 0.03
+    knock_tilt: float = 0.35
+    max_speed: float = 5.0
+
+
+@dataclass
+class TaskState:
+    """What the task has seen so far in one episode."""
+
+    phase: Phase = Phase.APPROACH
+    touched_wall: bool = False
+    close_height: float | None = None
+    held_time: float = 0.0
+    max_rise: float = 0.0
+    flags: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One step's verdict; reward and ``info`` are both built from it."""
+
+    phase: Phase
+    is_success: bool
+    terminated: bool
+    failure_reason: str | None
+    object_rise: float
+    object_carry: float
+    object_held: bool
+
+
+class ScoopTask:
+    """Phase monitor and success test for one episode.
+
+    Args:
+        criteria: thresholds.
+        control_dt: control period, s.
+    """
+
+    def __init__(self, criteria: SuccessCriteria, control_dt: float):
+        self.criteria = criteria
+        self.dt = control_dt
+        self.state = TaskState()
+        self.start_com = np.zeros(3)
+        self.start_up = np.array([0.0, 0.0, 1.0])
+
+    def reset(self, object_com_w: np.ndarray, object_up: np.ndarray) -> None:
+        """Start an episode; positions in {W}, m."""
+        self.state = TaskState()
+        self.start_com = np.asarray(object_com_w, dtype=float)
+        self.start_up = np.asarray(object_up, dtype=float)
+
+    def _flag(self, reason: str) -> None:
+        if reason not in self.state.flags:
+            self.state.flags.append(reason)
+
+    def update(self, *, hand_z: float, closure_command: float, touching_wall: bool, object_com_w: np.ndarray,
+               object_up: np.ndarray, hand_touches_object: bool, scoop_tip_w: np.ndarray | None,
+               object_height: float, max_speed: float, finite: bool) -> Evaluation:
+        """Advance the monitor by one control step.
+
+        Args:
+            hand_z: height of {H}'s origin, m.
+            closure_command: σ commanded.
+            touching_wall: the hand (scoop included) touches the wall.
+            object_com_w: object centre of mass in {W}, m.
+            object_up: object's body z axis in the world (for tilt).
+            hand_touches_object: any hand–object contact.
+            scoop_tip_w: centre of the scoop's free edge in {W}, m, or None.
+            object_height: object height, m.
+            max_speed: largest linear speed of any dynamic body, m/s.
+            finite: every reading is finite.
+        """
+        c, st = self.criteria, self.state
+        st.touched_wall |= touching_wall
+        # Phase: monotone, from the physical state.
+        if st.phase == Phase.APPROACH and st.touched_wall:
+            st.phase = Phase.SLIDE
+        if st.phase < Phase.CLOSE and closure_command >= 0.5:
+            st.phase = Phase.CLOSE
+            st.close_height = hand_z
+            if not st.touched_wall:
+                self._flag("no_wall_contact")
+            if scoop_tip_w is not None:
+                # The plate must be beside the object (between it and the wall), not on top of it.
+                if scoop_tip_w[2] > object_height - 0.01 or scoop_tip_w[0] < self.start_com[0]:
+                    self._flag("scoop_did_not_fit")
+        if st.phase == Phase.CLOSE and st.close_height is not None and hand_z > st.close_height + 0.01:
+            st.phase = Phase.LIFT
+
+        rise = float(object_com_w[2] - self.start_com[2])
+        carry = float(self.start_com[0] - object_com_w[0])
+        st.max_rise = max(st.max_rise, rise)
+        if st.phase < Phase.CLOSE:
+            moved = np.linalg.norm(object_com_w[:2] - self.start_com[:2])
+            tilt = float(np.arccos(np.clip(np.dot(object_up, self.start_up), -1.0, 1.0)))
+            if moved > c.knock_distance or tilt > c.knock_tilt:
+                self._flag("hit_object")
+
+        if not finite or max_speed > c.max_speed:
+            return Evaluation(st.phase, False, True, "unstable", rise, carry, hand_touches_object)
+
+        lifted = rise >= c.lift_height and carry >= c.carry_distance and hand_touches_object
+        st.held_time = st.held_time + self.dt if lifted else 0.0
+        success = st.held_time >= c.hold_time - 1e-9
+        if success:
+            return Evaluation(st.phase, True, True, None, rise, carry, True)
+        terminated = "hit_object" in st.flags
+        return Evaluation(st.phase, False, terminated, self.failure_reason() if terminated else None, rise, carry,
+                          hand_touches_object)
+
+    def failure_reason(self) -> str:
+        """Why the episode has not succeeded (called when it ends unsuccessfully)."""
+        st = self.state
+        if st.flags:
+            return st.flags[0]
+        if not st.touched_wall:
+            return "no_wall_contact"
+        if st.phase == Phase.LIFT:
+            if st.max_rise < 0.01:
+                return "slip_during_lift"
+            if st.max_rise >= 0.02:
+                return "dropped"
+            return "not_lifted_enough"
+        return "not_lifted_enough"

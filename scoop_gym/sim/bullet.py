@@ -1,0 +1,140 @@
+"""A PyBullet world that owns its own client.
+
+Nothing in scoop_gym touches the global ``pybullet`` connection: every module receives a
+:class:`Sim` (or its ``pb`` client) and addresses bodies by name. A reset rebuilds the
+whole world with ``resetSimulation`` so that two rollouts from the same seed are
+bit-for-bit identical (PyBullet keeps warm-starting caches that ``restoreState`` does
+not fully clear, see panda-gym#94).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Physics integration settings.
+
+    Attributes:
+        time_step: physics step, s.
+        solver_iterations: sequential-impulse iterations per step.
+        substeps: physics steps per control step (control rate = 1 / (time_step * substeps)).
+    """
+
+    time_step: float = 1.0 / 240.0
+    solver_iterations: int = 20
+    substeps: int = 6
+
+    @property
+    def control_dt(self) -> float:
+        """Control period, s."""
+        return self.time_step * self.substeps
+
+    def refined(self, factor: int) -> SolverSettings:
+        """The same control rate with a ``factor``-times finer physics step (a reference run)."""
+        return SolverSettings(self.time_step / factor, self.solver_iterations * factor, self.substeps * factor)
+
+
+class Sim:
+    """One PyBullet world (DIRECT or GUI) with named bodies.
+
+    Args:
+        gui: open a GUI window (``render_mode="human"``) instead of a headless DIRECT client.
+        settings: solver settings.
+    """
+
+    def __init__(self, gui: bool = False, settings: SolverSettings | None = None):
+        self.settings = settings or SolverSettings()
+        self.pb: BulletClient | None = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.gui = gui
+        self.bodies: dict[str, int] = {}
+        self.reset_world()
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def reset_world(self) -> None:
+        """Remove every body and restore the physics settings (a full, deterministic reset)."""
+        pb = self.client
+        pb.resetSimulation()
+        s = self.settings
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=s.time_step,
+            numSolverIterations=s.solver_iterations,
+            numSubSteps=0,
+            deterministicOverlappingPairs=1,
+        )
+        pb.setGravity(0.0, 0.0, -9.81)
+        self.bodies.clear()
+
+    def close(self) -> None:
+        """Disconnect the client; safe to call twice."""
+        if self.pb is not None:
+            try:
+                self.pb.disconnect()
+            except pybullet.error:
+                pass
+            self.pb = None
+
+    @property
+    def client(self) -> BulletClient:
+        """The live client; raises if the world was closed."""
+        if self.pb is None:
+            raise RuntimeError("this Sim was closed")
+        return self.pb
+
+    # -- bodies ---------------------------------------------------------------------------------
+    def add(self, name: str, body_id: int) -> int:
+        """Register ``body_id`` under a unique ``name``."""
+        if name in self.bodies:
+            raise ValueError(f"a body named {name!r} already exists")
+        self.bodies[name] = body_id
+        return body_id
+
+    def remove(self, name: str) -> None:
+        """Remove the named body from the world."""
+        self.client.removeBody(self.bodies.pop(name))
+
+    def body(self, name: str) -> int:
+        """PyBullet id of the named body."""
+        return self.bodies[name]
+
+    def get_base_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Base position (m, world) and orientation (quaternion xyzw) of the named body."""
+        pos, orn = self.client.getBasePositionAndOrientation(self.bodies[name])
+        return np.asarray(pos), np.asarray(orn)
+
+    def get_base_velocity(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Base linear (m/s) and angular (rad/s) velocity, world frame."""
+        lin, ang = self.client.getBaseVelocity(self.bodies[name])
+        return np.asarray(lin), np.asarray(ang)
+
+    def contact_points(self, a: str, b: str | None = None) -> tuple:
+        """Contacts between body ``a`` and body ``b`` (or anything)."""
+        if b is None:
+            return self.client.getContactPoints(bodyA=self.bodies[a])
+        return self.client.getContactPoints(bodyA=self.bodies[a], bodyB=self.bodies[b])
+
+    # -- stepping -------------------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps."""
+        step = self.client.stepSimulation
+        for _ in range(n):
+            step()
+
+    # -- state ----------------------------------------------------------------------------------
+    def save_state(self) -> int:
+        """Snapshot of the world in memory (``restore_state`` brings it back)."""
+        return self.client.saveState()
+
+    def restore_state(self, state_id: int) -> None:
+        """Restore a snapshot and refresh the contact cache (stale after restoreState)."""
+        self.client.restoreState(stateId=state_id)
+        self.client.performCollisionDetection()
+
+    def remove_state(self, state_id: int) -> None:
+        """Free a snapshot."""
+        self.client.removeState(state_id)

@@ -1,0 +1,184 @@
+"""Run scoop grasp trials with the reference controller, serially or in a process pool.
+
+Each trial is one ``ScoopGrasp-v0`` episode driven by
+:class:`~scoop_gym.control.scripted.ScoopGraspController`. Trial ``k`` of a condition is
+seeded ``seed + k`` whatever the pool size, so results do not depend on ``workers``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import Counter
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+
+from scoop_gym.design import ScoopDesign
+from scoop_gym.objects import ObjectSpec
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    """The result of one trial."""
+
+    hand: str
+    scoop: str
+    object: str
+    seed: int
+    wall_angle: float
+    gap: float
+    success: bool
+    failure_reason: str | None
+    steps: int
+    final_phase: str
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial to run (picklable, sent to pool workers)."""
+
+    hand: str
+    scoop_name: str
+    scoop: ScoopDesign | None
+    obj: ObjectSpec
+    seed: int
+    wall_angle: float | None
+    gap: float | None
+    randomize: bool = True
+    solver: object = None
+
+
+_WORKER_ENVS: dict = {}
+
+
+def _env_for(hand: str, solver, randomize: bool):
+    """One env per (hand, solver, randomize) per process, reused across trials via reset options."""
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    key = (hand, solver, randomize)
+    env = _WORKER_ENVS.get(key)
+    if env is None:
+        env = ScoopGraspEnv(hand=hand, scoop=None, randomize=randomize, solver=solver)
+        _WORKER_ENVS[key] = env
+    return env
+
+
+def run_one(spec: TrialSpec) -> TrialOutcome:
+    """Run one trial in this process."""
+    from scoop_gym.control.scripted import ScoopGraspController
+
+    env = _env_for(spec.hand, spec.solver, spec.randomize)
+    obs, info = env.reset(seed=spec.seed, options={"scoop": spec.scoop, "object": spec.obj,
+                                                   "wall_angle": spec.wall_angle, "gap": spec.gap})
+    controller = ScoopGraspController(env.control_dt)
+    steps = 0
+    while True:
+        obs, _, terminated, truncated, info = env.step(controller(obs))
+        steps += 1
+        if terminated or truncated:
+            break
+    return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
+                        float(info["gap"]), bool(info["is_success"]), info["failure_reason"], steps, info["phase"])
+
+
+def default_workers() -> int:
+    """All cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: bool = False,
+              desc: str = "trials") -> list[TrialOutcome]:
+    """Run trial specs, in order of ``specs`` in the result, on ``workers`` processes."""
+    workers = default_workers() if workers is None else int(workers)
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(specs), desc=desc, unit="trial")
+    results: list[TrialOutcome] = []
+    try:
+        if workers == 1 or len(specs) <= 1:
+            for s in specs:
+                results.append(run_one(s))
+                if bar:
+                    bar.update()
+        else:
+            chunk = max(1, min(8, len(specs) // (workers * 4)))
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for r in pool.map(run_one, specs, chunksize=chunk):
+                    results.append(r)
+                    if bar:
+                        bar.update()
+    finally:
+        if bar:
+            bar.close()
+    return results
+
+
+def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall_angles=None,
+               gap: float | None = None, workers: int | None = 1, progress: bool = False,
+               randomize: bool = True, solver=None) -> list[TrialOutcome]:
+    """Run ``trials`` scripted scoop grasps per (scoop, object[, wall angle]).
+
+    Args:
+        hand: ``"ssg"`` or ``"softhand"``.
+        scoops: what ``resolve_scoop_list`` accepts (``"1A,OS,none"``, a catalog JSON path) or a
+            list of ``(name, ScoopDesign | None)`` pairs.
+        objects: what ``resolve_objects`` accepts (a set or object name, YAML path, list).
+        trials: trials per condition.
+        seed: base seed; trial ``k`` of a condition uses ``seed + k``.
+        wall_angles: None (drawn per trial), one angle, or a list of angles (rad): each angle is
+            its own condition with ``trials`` trials.
+        gap: object-to-wall distance, m (None: randomized).
+        workers: processes (None: all cores).
+        progress: show a progress bar.
+        randomize: randomize pose, friction and mass.
+        solver: :class:`scoop_gym.sim.bullet.SolverSettings` or None.
+
+    Returns:
+        One :class:`TrialOutcome` per trial, ordered by scoop, object, angle, trial.
+    """
+    from scoop_gym.design import resolve_scoop_list
+    from scoop_gym.hands import get_hand
+    from scoop_gym.objects import resolve_objects
+
+    hand = get_hand(hand).name
+    if trials < 1:
+        raise ValueError(f"trials must be >= 1, got {trials}")
+    scoop_list = resolve_scoop_list(hand, scoops) if isinstance(scoops, str) else list(scoops)
+    object_list = resolve_objects(objects)
+    if wall_angles is None or isinstance(wall_angles, (int, float)):
+        angle_list = [wall_angles]
+    else:
+        angle_list = [float(a) for a in wall_angles]
+    for a in angle_list:
+        if a is not None and not math.isfinite(a):
+            raise ValueError(f"wall angles must be finite, got {a}")
+    specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver)
+             for name, design in scoop_list for obj in object_list for angle in angle_list
+             for k in range(trials)]
+    return run_specs(specs, workers=workers, progress=progress, desc=f"{hand} trials")
+
+
+def summarize(outcomes: Sequence[TrialOutcome]) -> list[dict]:
+    """JSON rows ``{hand, scoop, object, trials, successes, success_rate, failures}`` per condition."""
+    groups: dict[tuple, list[TrialOutcome]] = {}
+    for o in outcomes:
+        groups.setdefault((o.hand, o.scoop, o.object), []).append(o)
+    rows = []
+    for (hand, scoop, obj), group in groups.items():
+        successes = sum(o.success for o in group)
+        failures = Counter(o.failure_reason for o in group if not o.success)
+        rows.append({"hand": hand, "scoop": scoop, "object": obj, "trials": len(group), "successes": successes,
+                     "success_rate": successes / len(group), "failures": dict(sorted(failures.items())),
+                     "mean_steps": sum(o.steps for o in group) / len(group)})
+    return rows
