@@ -21,7 +21,6 @@ from scoop_gym.scene.scene import Randomization, SceneLayout, build_scene
 from scoop_gym.scene.task import Evaluation, ScoopTask, SuccessCriteria
 from scoop_gym.sim.bullet import Sim, SolverSettings
 
-_DEFAULT = object()
 START_CLEARANCE = 0.015  # m between the hand's lowest point and the object top at the start
 START_WALL_DISTANCE = 0.02  # m between the scoop plate (or palm edge) and the wall at the start
 SETTLE_STEPS = 48  # physics steps (0.2 s at 240 Hz) for the object and the wrist to come to rest
@@ -75,8 +74,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     ## Arguments
     - ``hand``: ``"ssg"`` or ``"softhand"``.
     - ``scoop``: a catalog name (``"1A"``, ``"OS"``, ``"2B"``, …), a ``ScoopDesign``, a dict of
-      its fields (SI), or ``None`` / ``"none"`` for no scoop. Default: the hand's original
-      scoop (``OS`` on the SSG, none on the SoftHand).
+      its fields (SI), or ``None`` / ``"none"`` for no scoop. Default ``"original"``: the hand's
+      original scoop (``OS`` on the SSG, none on the SoftHand).
     - ``object``: a built-in object or set name, an ``ObjectSpec``, a YAML or mesh path, or a
       comma-separated list; with several objects one is drawn per reset.
     - ``wall_angle``: γc in rad, or ``None`` to draw it uniformly in [0, 2π) per reset.
@@ -96,7 +95,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 40}
 
-    def __init__(self, hand: str = "ssg", scoop: Any = _DEFAULT, object: Any = "cracker_box",
+    def __init__(self, hand: str = "ssg", scoop: Any = "original", object: Any = "cracker_box",
                  wall_angle: float | None = None, gap: float | None = None, randomize: bool = True,
                  render_mode: str | None = None, obs_mode: str = "state", solver: SolverSettings | None = None,
                  max_episode_steps: int = 160, criteria: SuccessCriteria | None = None):
@@ -104,7 +103,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
                           max_episode_steps, criteria)
         self.hand_spec = get_hand(hand)
         self.hand_name = self.hand_spec.name
-        if scoop is _DEFAULT:
+        if isinstance(scoop, str) and scoop.lower() == "original":
             scoop = ORIGINAL_SCOOP[self.hand_name]
         self.scoop: ScoopDesign | None = resolve_scoop(self.hand_name, scoop)
         self.objects: list[ObjectSpec] = resolve_objects(object)
@@ -240,7 +239,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         pb = self.sim.client
         target = self.layout.from_wall([-0.05, 0.0, 0.08])
         view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 0.55,
-                                                    math.degrees(self.layout.wall_angle) + 120.0, -25.0, 0.0, 2)
+                                                    math.degrees(self.layout.wall_angle) - 60.0, -25.0, 0.0, 2)
         proj = pb.computeProjectionMatrixFOV(50.0, 4.0 / 3.0, 0.05, 3.0)
         _, _, rgba, _, _ = pb.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER)
         return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
@@ -285,7 +284,6 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
 
     def _physics_step(self) -> None:
-        self.robot.before_physics_step()
         self.sim.client.stepSimulation()
 
     def _object_com_w(self) -> np.ndarray:

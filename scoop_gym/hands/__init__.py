@@ -1,6 +1,6 @@
 """Soft hands: specs and the builder that instantiates them in a PyBullet world."""
 
-from scoop_gym.hands.base import FingerSpec, HandBody, HandSpec, JointSpec, build_hand, hinge_torque, set_closure
+from scoop_gym.hands.base import FingerSpec, HandBody, HandSpec, JointSpec, build_hand, set_closure
 from scoop_gym.hands.softhand import SOFTHAND
 from scoop_gym.hands.ssg import SSG
 
@@ -16,4 +16,4 @@ def get_hand(name: str) -> HandSpec:
 
 
 __all__ = ["FingerSpec", "HandBody", "HandSpec", "JointSpec", "HANDS", "SOFTHAND", "SSG", "build_hand",
-           "get_hand", "hinge_torque", "set_closure"]
+           "get_hand", "set_closure"]

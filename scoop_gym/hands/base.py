@@ -14,9 +14,10 @@ joint level: the SSG's tendon (equal tension through a differential, torque = mo
 The implicit motor is used instead of explicit spring torques because a 10 g phalanx on a
 0.5 N·m/rad spring is unstable under explicit integration at 240 Hz.
 
-The scoop is a thin rigid plate on a passive hinge about its width axis: a hard stop keeps
-it from swinging toward the wall, a torque-limited spring lets the wall push its tip back
-toward the fingers (the flexible hinge of the SSG, the adapter's hinge on the SoftHand).
+The scoop is a thin rigid plate on a passive flexible hinge about its width axis (the SSG's
+flexible hinge, the adapter's hinge on the SoftHand), modelled as a torque-limited joint:
+it holds the plate at its rest angle until the yield torque, then swings. The plate's own
+bending is a compliant contact, which sets the normal force against the wall.
 """
 
 from __future__ import annotations
@@ -91,14 +92,15 @@ class HandSpec:
         drive_gain: position gain of the joint drives (fraction of the angle error corrected
             per physics step before the torque limit applies; sets the closing speed).
         scoop_mount_z: z_H of the scoop hinge (negative: above the palm surface), m.
-        hinge_stiffness: torsional stiffness of the scoop hinge, N·m/rad.
-        hinge_damping: its viscous damping, N·m·s/rad.
-        hinge_preload: spring rest angle beyond the hard stop, rad (preloads the plate on its stop).
-        hinge_stop: the hard stop, rad: the plate's tip leans this much toward the wall at rest,
-            so the tip touches first and the hinge spring sets the normal force.
-        hinge_range: how far the hinge can yield toward the fingers past parallel, rad.
+        hinge_yield: torque at which the scoop hinge yields, N·m: below it the flexure holds the
+            plate at its rest angle, above it the plate swings (toward the fingers when the wall
+            pushes it, toward the wall when a squeezed object does, up to its stop).
+        hinge_stop: rest angle of the plate, rad: its tip leans this much toward the wall.
+        hinge_range: how far the hinge can yield toward the fingers past parallel, rad; it
+            can yield toward the wall by as much as it leans (to parallel-plus-lean).
         plate_stiffness: contact stiffness of the scoop plate (its bending), N/m.
         plate_damping: its contact damping, N·s/m.
+        pad_patch: torsional/rolling friction length of the pads' contact patch, m.
         pad_stiffness: contact stiffness of the soft finger pads and palm, N/m.
         pad_damping: their contact damping, N·s/m.
         scoop_friction: friction multiplier of the scoop plate (ABS); PyBullet multiplies
@@ -114,14 +116,13 @@ class HandSpec:
     finger_friction: float = 1.6
     drive_gain: float = 0.3
     scoop_mount_z: float = -0.005
-    hinge_stiffness: float = 2.0
-    hinge_damping: float = 0.01
-    hinge_preload: float = 0.03
+    hinge_yield: float = 0.8
     hinge_stop: float = 0.05
     hinge_range: float = 0.5
     scoop_friction: float = 0.8
     plate_stiffness: float = 3000.0
     plate_damping: float = 30.0
+    pad_patch: float = 0.01
     pad_stiffness: float = 4000.0
     pad_damping: float = 40.0
     color: tuple[float, float, float, float] = (0.25, 0.25, 0.28, 1.0)
@@ -267,7 +268,10 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
     for link, col in enumerate(cols):
         if col == -1:
             pb.changeDynamics(body, link, localInertiaDiagonal=[2e-6, 2e-6, 2e-6])
-    soft = {"contactStiffness": spec.pad_stiffness, "contactDamping": spec.pad_damping}
+    # Soft pads touch over a patch, not a point: torsional and rolling friction (a soft-finger
+    # contact model). PyBullet combines them as r_hand * mu_object + mu_hand * r_object.
+    soft = {"contactStiffness": spec.pad_stiffness, "contactDamping": spec.pad_damping,
+            "spinningFriction": spec.pad_patch, "rollingFriction": spec.pad_patch}
     pb.changeDynamics(body, -1, lateralFriction=spec.finger_friction, **soft)
     for idx in finger_joints:
         pb.changeDynamics(body, idx, lateralFriction=spec.finger_friction, jointDamping=0.0, **soft)
@@ -279,16 +283,17 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
         # compliant contact: near the hinge the spring gives no compliance.
         pb.changeDynamics(body, scoop_link, lateralFriction=spec.scoop_friction,
                           contactStiffness=spec.plate_stiffness, contactDamping=spec.plate_damping,
-                          jointLowerLimit=-spec.hinge_range, jointUpperLimit=spec.hinge_stop,
-                          jointLimitForce=200.0)
+                          jointLowerLimit=-spec.hinge_range, jointUpperLimit=2 * spec.hinge_stop)
 
     total_mass = spec.palm_mass + sum(masses)
     hand = HandBody(body, finger_joints, scoop_joint, scoop_link, np.asarray(closed), np.asarray(passive),
                     np.asarray(torques), tips, total_mass)
-    # The scoop hinge is a torsional spring applied each physics step (see hinge_torque): its
-    # default velocity motor must be switched off or it would act as a brake.
+    # The scoop hinge: PyBullet's implicit joint motor holds the rest angle up to the yield
+    # torque (an explicit spring on a 30 g plate is unstable at 240 Hz, and PyBullet's joint
+    # limits are too soft to act as the stop under a squeeze).
     if scoop_joint is not None:
-        pb.setJointMotorControl2(body, scoop_joint, pybullet.VELOCITY_CONTROL, force=0.0)
+        pb.setJointMotorControl2(body, scoop_joint, pybullet.POSITION_CONTROL, targetPosition=spec.hinge_stop,
+                                 force=spec.hinge_yield, positionGain=0.3, velocityGain=1.0)
     set_closure(pb, hand, spec, 0.0)
     return hand
 
@@ -309,17 +314,3 @@ def set_closure(pb, hand: HandBody, spec: HandSpec, sigma: float) -> None:
         positionGains=[spec.drive_gain] * n,
         velocityGains=[1.0] * n,
     )
-
-
-def hinge_torque(pb, hand: HandBody, spec: HandSpec) -> None:
-    """Apply the scoop hinge's spring–damper torque for the coming physics step.
-
-    Explicit is stable here: the plate (≈30 g, 0.1 m) on 2 N·m/rad has ω·dt ≈ 0.5 at 240 Hz.
-    The hard stop is PyBullet's joint limit, which is itself compliant (about 8 N·m/rad
-    beyond the stop under a grasp's squeeze): docs/modelling.md.
-    """
-    if hand.scoop_joint is None:
-        return
-    q, qd = pb.getJointState(hand.body, hand.scoop_joint)[:2]
-    tau = -spec.hinge_stiffness * (q - spec.hinge_stop - spec.hinge_preload) - spec.hinge_damping * qd
-    pb.setJointMotorControl2(hand.body, hand.scoop_joint, pybullet.TORQUE_CONTROL, force=tau)

@@ -14,7 +14,7 @@ import numpy as np
 import pybullet
 
 from scoop_gym.design.scoop import ScoopDesign
-from scoop_gym.hands.base import HandBody, HandSpec, build_hand, hinge_torque, set_closure
+from scoop_gym.hands.base import HandBody, HandSpec, build_hand, set_closure
 from scoop_gym.sim.bullet import Sim
 
 WRIST_MAX_FORCE = 60.0  # N; a light arm (UR5/iiwa class) pushes harder, a hand needs no more
@@ -60,10 +60,6 @@ class Robot:
         if sigma != self.sigma:
             self.sigma = sigma
             set_closure(self.sim.client, self.body, self.spec, sigma)
-
-    def before_physics_step(self) -> None:
-        """Per-physics-step forces (the scoop hinge spring)."""
-        hinge_torque(self.sim.client, self.body, self.spec)
 
     # -- readings -------------------------------------------------------------------------------
     def wrench(self) -> np.ndarray:

@@ -22,9 +22,9 @@ def _finger(length_scale: float, torque_scale: float = 1.0) -> tuple[JointSpec, 
     return (
         JointSpec(0.0, 0.018, 0.016, 0.002, axis=(1.0, 0.0, 0.0), lower=-0.15, upper=0.15, max_torque=0.2,
                   passive=True),
-        JointSpec(0.045 * s, 0.018, 0.016, 0.012, closed=1.0, lower=-0.1, upper=1.6, max_torque=0.30 * k),
-        JointSpec(0.026 * s, 0.017, 0.015, 0.007, closed=1.0, lower=-0.1, upper=1.6, max_torque=0.22 * k),
-        JointSpec(0.021 * s, 0.016, 0.014, 0.005, closed=0.8, lower=-0.1, upper=1.6, max_torque=0.15 * k),
+        JointSpec(0.045 * s, 0.018, 0.016, 0.012, closed=1.0, lower=-0.1, upper=1.6, max_torque=0.45 * k),
+        JointSpec(0.026 * s, 0.017, 0.015, 0.007, closed=1.0, lower=-0.1, upper=1.6, max_torque=0.33 * k),
+        JointSpec(0.021 * s, 0.016, 0.014, 0.005, closed=0.8, lower=-0.1, upper=1.6, max_torque=0.22 * k),
     )
 
 
@@ -37,9 +37,9 @@ _THUMB = (
               max_torque=0.15),
 )
 
-# Open fingers point outward (−x_H), 0.7 rad below the palm plane: pitch −(π/2 − 0.7). Fully
+# Open fingers point outward (−x_H), 0.5 rad below the palm plane: pitch −(π/2 − 0.5). Fully
 # closed, the fingertips come back under the palm near x_H ≈ 0, ~50 mm below it.
-_OPEN_PITCH = -(math.pi / 2 - 0.7)
+_OPEN_PITCH = -(math.pi / 2 - 0.5)
 
 SOFTHAND = HandSpec(
     name="softhand",
@@ -55,7 +55,7 @@ SOFTHAND = HandSpec(
         FingerSpec("little", base=(-0.045, -0.028, 0.004), base_rpy=(0.0, _OPEN_PITCH, 0.0),
                    joints=_finger(0.82, 0.8)),
         # Thumb on the −y side, open pointing outward (−y_H) and down; flexes about x toward +y.
-        FingerSpec("thumb", base=(-0.01, -0.045, 0.004), base_rpy=(1.3, 0.0, 0.0), joints=_THUMB),
+        FingerSpec("thumb", base=(-0.01, -0.045, 0.004), base_rpy=(1.5, 0.0, 0.0), joints=_THUMB),
     ),
-    hinge_stiffness=3.0,
+    hinge_yield=1.0,
 )
