@@ -6,6 +6,7 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
+* ``validate`` — simulator checks: outcome agreement with a finer physics step, memory over resets.
 
 Bad names and values exit with status 2 and one line ``scoop-gym: error: ...`` on stderr.
 """
@@ -341,9 +342,47 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+# -- validate ---------------------------------------------------------------------------------------
+def _add_validate(sub) -> None:
+    p = sub.add_parser("validate", help="check the simulator: solver agreement and memory over resets",
+                       description="Outcome agreement with a 4x finer physics step over a varied trial list, "
+                                   "and resident memory over many resets (docs/results.md).")
+    p.add_argument("--what", default="solver,memory", help="comma list of: solver, memory")
+    p.add_argument("--trials", type=int, default=1, help="seeds per condition in the solver study")
+    p.add_argument("--resets", type=int, default=2000, help="resets in the memory study")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--out", default=None, help="also write the figures to this JSON file")
+    p.set_defaults(func=cmd_validate)
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from scoop_gym import validation
+
+    what = {w.strip() for w in args.what.split(",") if w.strip()}
+    unknown = what - {"solver", "memory"}
+    if unknown:
+        raise ValueError(f"--what takes solver and/or memory, got {sorted(unknown)}")
+    result: dict = {}
+    if "solver" in what:
+        r = validation.solver_agreement(trials=args.trials, workers=args.workers, progress=True)
+        result["solver"] = r
+        print(f"solver: {r['trials']} trials, agreement {100 * r['agreement']:.1f}% with the 4x finer step "
+              f"({r['successes']} vs {r['reference_successes']} successes)")
+    if "memory" in what:
+        r = validation.reset_memory(resets=args.resets)
+        result["memory"] = r
+        print(f"memory: {r['resets']} resets, RSS {r['rss_start_mb']:.1f} -> {r['rss_end_mb']:.1f} MiB "
+              f"({r['growth_percent']:+.2f}%)")
+    if args.out:
+        atomic_write_json(args.out, result)
+        print(f"-> {args.out}")
+    return 0
+
+
 # -- entry point ------------------------------------------------------------------------------------
 # Each subcommand registers its parser here; add new ones to this list.
-SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_demo, _add_export_stl, _add_bench)
+SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_demo, _add_export_stl, _add_bench,
+                                                  _add_validate)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -310,7 +310,10 @@ def test_vhacd_cache_hit_and_invalidation(tmp_path):
     first = BulletClient(pybullet.DIRECT)
     spawn_object(first, spec, cache_dir=cache)
     first.disconnect()
-    files = sorted(cache.glob("*.obj"))
+    def decompositions():  # the cache also holds the visual meshes (visual-*.obj)
+        return sorted(p for p in cache.glob("*.obj") if not p.name.startswith("visual-"))
+
+    files = decompositions()
     assert len(files) == 1 and not list(cache.glob(".vhacd-*"))
     stamp = files[0].stat().st_mtime_ns
     second = BulletClient(pybullet.DIRECT)
@@ -328,7 +331,7 @@ def test_vhacd_cache_hit_and_invalidation(tmp_path):
     taller = ObjectSpec("tumbler", 0.1, "mug", {"radius": 0.03, "height": 0.07, "handle": False})
     spawn_object(Counting(), taller, cache_dir=cache)  # a changed mesh gets its own decomposition
     second.disconnect()
-    assert len(calls) == 1 and len(list(cache.glob("*.obj"))) == 2
+    assert len(calls) == 1 and len(decompositions()) == 2
 
 
 def test_spawn_rejects_bad_arguments(pb):

@@ -42,7 +42,7 @@ class ControllerGains:
 
     approach_speed: float = 0.10
     contact_force: float = 1.0
-    slide_speed: float = 0.06
+    slide_speed: float = 0.08
     normal_force: float = 2.0
     kp: float = 0.02
     ki: float = 0.4

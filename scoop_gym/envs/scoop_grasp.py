@@ -23,7 +23,7 @@ from scoop_gym.sim.bullet import Sim, SolverSettings
 
 START_CLEARANCE = 0.015  # m between the hand's lowest point and the object top at the start
 START_WALL_DISTANCE = 0.02  # m between the scoop plate (or palm edge) and the wall at the start
-SETTLE_STEPS = 48  # physics steps (0.2 s at 240 Hz) for the object and the wrist to come to rest
+SETTLE_TIME = 0.2  # s for the object and the wrist to come to rest before the episode starts
 WRIST_LEAD = 0.004  # m the wrist target may run ahead of the hand (anti-windup when blocked)
 
 
@@ -131,6 +131,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self._steps = 0
         self._potential = 0.0
         self._last_eval: Evaluation | None = None
+        self._hand_contacts: tuple = ()
+        self._contact_forces: dict[str, float] = {}
 
     # -- argument checks -----------------------------------------------------------------------
     @staticmethod
@@ -176,11 +178,11 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.layout = build_scene(self.sim, self.object, wall_angle, self.gap, rng, self.randomization)
         self.robot = self._place_hand(self.layout)
         # Let the object settle and the hand hang still.
-        for _ in range(SETTLE_STEPS):
-            self._physics_step()
-        self._hand_start = self.robot.pose()[0]
-        com = self._object_com_w()
-        self.task.reset(com, self._object_up())
+        self.sim.step(int(round(SETTLE_TIME / self.sim.settings.time_step)))
+        self._read_contacts()
+        pos, orn = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
+        self.task.reset(self.layout.to_wall(np.asarray(pos)),
+                        np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2])
         self._steps = 0
         self._potential = 0.0
         self._last_eval = None
@@ -211,9 +213,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         start = robot.target
         end = layout.from_wall(target_w)
         n = self.sim.settings.substeps
+        step = self.sim.client.stepSimulation
         for k in range(1, n + 1):
             robot.set_wrist_target(start + (end - start) * (k / n))
-            self._physics_step()
+            step()
         self._steps += 1
 
         evaluation = self._evaluate()
@@ -283,46 +286,62 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         hand_w = np.array([hand_x, obj_w[1], layout.object_height + START_CLEARANCE + lowest])
         return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
 
-    def _physics_step(self) -> None:
-        self.sim.client.stepSimulation()
+    def _read_contacts(self) -> None:
+        """Query the hand's and the object's contacts once per control step.
 
-    def _object_com_w(self) -> np.ndarray:
-        pos, _ = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
-        return self.layout.to_wall(np.asarray(pos))
-
-    def _object_up(self) -> np.ndarray:
-        _, orn = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
-        return np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
-
-    def _contact_force(self, a: str, b: str, link: int | None = None) -> float:
+        Sets ``self._hand_contacts`` (raw PyBullet tuples, for the F/T reading) and
+        ``self._contact_forces`` (summed normal forces per pair, N, for ``info``).
+        """
         pb = self.sim.client
-        kwargs = {"bodyA": self.sim.body(a), "bodyB": self.sim.body(b)}
-        if link is not None:
-            kwargs["linkIndexA"] = link
-        return float(sum(c[9] for c in pb.getContactPoints(**kwargs)))
+        bodies = self.sim.bodies
+        hand, obj, wall, table = bodies["hand"], bodies["object"], bodies["wall"], bodies["table"]
+        scoop_link = self.robot.body.scoop_link
+        hand_contacts = pb.getContactPoints(bodyA=hand)
+        forces = {"hand_wall": 0.0, "hand_object": 0.0, "object_table": 0.0, "object_wall": 0.0}
+        if scoop_link is not None:
+            forces["scoop_object"] = 0.0
+        for c in hand_contacts:
+            if c[2] == wall:
+                forces["hand_wall"] += c[9]
+            elif c[2] == obj:
+                forces["hand_object"] += c[9]
+                if c[3] == scoop_link:
+                    forces["scoop_object"] += c[9]
+        for c in pb.getContactPoints(bodyA=obj):
+            if c[2] == table:
+                forces["object_table"] += c[9]
+            elif c[2] == wall:
+                forces["object_wall"] += c[9]
+        self._hand_contacts = hand_contacts
+        self._contact_forces = forces
 
     def _evaluate(self) -> Evaluation:
         robot = self.robot
         pb = self.sim.client
+        self._read_contacts()
         hand_pos, _ = robot.pose()
-        com_w = self._object_com_w()
-        tip = robot.scoop_tip()
         obj_id = self.sim.body("object")
+        pos, orn = pb.getBasePositionAndOrientation(obj_id)
+        com_w = self.layout.to_wall(np.asarray(pos))
+        up = np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+        tip = robot.scoop_tip()
         speeds = [np.linalg.norm(pb.getBaseVelocity(obj_id)[0]), np.linalg.norm(robot.velocity())]
-        touching_wall = len(pb.getContactPoints(bodyA=robot.id, bodyB=self.sim.body("wall"))) > 0
-        touches = len(pb.getContactPoints(bodyA=robot.id, bodyB=obj_id)) > 0
+        f = self._contact_forces
+        wall_id = self.sim.body("wall")
         finite = bool(np.all(np.isfinite(com_w)) and np.all(np.isfinite(hand_pos)))
         return self.task.update(
-            hand_z=float(hand_pos[2]), closure_command=robot.sigma, touching_wall=touching_wall,
-            object_com_w=com_w, object_up=self._object_up(), hand_touches_object=touches,
+            hand_z=float(hand_pos[2]), closure_command=robot.sigma,
+            touching_wall=any(c[2] == wall_id for c in self._hand_contacts),
+            object_com_w=com_w, object_up=up,
+            hand_touches_object=any(c[2] == obj_id for c in self._hand_contacts),
             scoop_tip_w=None if tip is None else self.layout.to_wall(tip), object_height=self.layout.object_height,
-            max_speed=float(max(speeds)), finite=finite,
+            max_speed=float(max(speeds)), finite=finite and all(np.isfinite(v) for v in f.values()),
         )
 
     def _signals(self, phase: Phase) -> Signals:
         robot, layout = self.robot, self.layout
         R = layout.wall_rotation
-        wrench = robot.wrench()
+        wrench = robot.wrench(self._hand_contacts)
         pos, _ = robot.pose()
         return Signals(
             phase=phase,
@@ -340,21 +359,11 @@ class ScoopGraspEnv(gym.Env, EzPickle):
 
     def _info(self, failure: str | None, terms: dict, evaluation: Evaluation | None = None) -> dict:
         phase = evaluation.phase if evaluation is not None else Phase.APPROACH
-        contacts = {}
-        if self.robot is not None:
-            contacts = {
-                "hand_wall": self._contact_force("hand", "wall"),
-                "hand_object": self._contact_force("hand", "object"),
-                "object_table": self._contact_force("object", "table"),
-                "object_wall": self._contact_force("object", "wall"),
-            }
-            if self.robot.body.scoop_link is not None:
-                contacts["scoop_object"] = self._contact_force("hand", "object", self.robot.body.scoop_link)
         return {
             "phase": phase.name.lower(),
             "is_success": bool(evaluation.is_success) if evaluation is not None else False,
             "failure_reason": failure,
-            "contact_forces": contacts,
+            "contact_forces": dict(self._contact_forces),
             "object": self.object.name if self.object is not None else None,
             "wall_angle": self.layout.wall_angle if self.layout is not None else None,
             "gap": self.layout.gap if self.layout is not None else None,

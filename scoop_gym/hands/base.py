@@ -89,8 +89,10 @@ class HandSpec:
             SoftHand lies toward the scoop side of the palm).
         fingers: the fingers.
         finger_friction: friction multiplier of the finger pads (silicone).
-        drive_gain: position gain of the joint drives (fraction of the angle error corrected
-            per physics step before the torque limit applies; sets the closing speed).
+        drive_gain: position gain of the joint drives at a 240 Hz physics step (fraction of
+            the angle error corrected per step before the torque limit applies; sets the
+            closing speed). PyBullet's gains act per step: :func:`gain_for` rescales them so
+            that the drives behave the same at any time step.
         scoop_mount_z: z_H of the scoop hinge (negative: above the palm surface), m.
         hinge_yield: torque at which the scoop hinge yields, N·m: below it the flexure holds the
             plate at its rest angle, above it the plate swings (toward the fingers when the wall
@@ -165,6 +167,7 @@ class HandBody:
         max_torques: drive torque limit of each finger joint, N·m.
         fingertip_links: link index of each finger's distal phalanx.
         mass: total mass, kg.
+        drive_gain: per-step position gain of the drives at this world's time step.
     """
 
     body: int
@@ -176,9 +179,19 @@ class HandBody:
     max_torques: np.ndarray
     fingertip_links: list[int]
     mass: float
+    drive_gain: float
 
 
-def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientation) -> HandBody:
+REFERENCE_STEP = 1.0 / 240.0  # s, the time step the per-step gains are quoted at
+
+
+def gain_for(gain: float, time_step: float) -> float:
+    """A per-step gain quoted at 240 Hz, rescaled for ``time_step`` (s): same response per second."""
+    return 1.0 - (1.0 - gain) ** (time_step / REFERENCE_STEP)
+
+
+def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientation,
+               time_step: float = REFERENCE_STEP) -> HandBody:
     """Create the hand (and its scoop) as one multibody whose base frame is {H}.
 
     Args:
@@ -187,6 +200,7 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
         scoop: the scoop design, or None for no scoop.
         position: {H} origin in the world, m.
         orientation: {H} orientation in the world, quaternion (x, y, z, w).
+        time_step: the world's physics step, s (the drive gains are rescaled to it).
 
     Returns:
         The built hand; its drives are configured open (σ = 0).
@@ -287,13 +301,13 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
 
     total_mass = spec.palm_mass + sum(masses)
     hand = HandBody(body, finger_joints, scoop_joint, scoop_link, np.asarray(closed), np.asarray(passive),
-                    np.asarray(torques), tips, total_mass)
+                    np.asarray(torques), tips, total_mass, gain_for(spec.drive_gain, time_step))
     # The scoop hinge: PyBullet's implicit joint motor holds the rest angle up to the yield
     # torque (an explicit spring on a 30 g plate is unstable at 240 Hz, and PyBullet's joint
     # limits are too soft to act as the stop under a squeeze).
     if scoop_joint is not None:
         pb.setJointMotorControl2(body, scoop_joint, pybullet.POSITION_CONTROL, targetPosition=spec.hinge_stop,
-                                 force=spec.hinge_yield, positionGain=0.3, velocityGain=1.0)
+                                 force=spec.hinge_yield, positionGain=hand.drive_gain, velocityGain=1.0)
     set_closure(pb, hand, spec, 0.0)
     return hand
 
@@ -311,6 +325,6 @@ def set_closure(pb, hand: HandBody, spec: HandSpec, sigma: float) -> None:
         pybullet.POSITION_CONTROL,
         targetPositions=targets,
         forces=hand.max_torques.tolist(),
-        positionGains=[spec.drive_gain] * n,
+        positionGains=[hand.drive_gain] * n,
         velocityGains=[1.0] * n,
     )

@@ -14,9 +14,10 @@ import numpy as np
 import pybullet
 
 from scoop_gym.design.scoop import ScoopDesign
-from scoop_gym.hands.base import HandBody, HandSpec, build_hand, set_closure
+from scoop_gym.hands.base import HandBody, HandSpec, build_hand, gain_for, set_closure
 from scoop_gym.sim.bullet import Sim
 
+WRIST_ERP = 0.2  # error reduction per 240 Hz step of the wrist constraint (PyBullet's default)
 WRIST_MAX_FORCE = 60.0  # N; a light arm (UR5/iiwa class) pushes harder, a hand needs no more
 
 
@@ -38,21 +39,25 @@ class Robot:
         self.spec = spec
         self.scoop = scoop
         pb = sim.client
-        self.body: HandBody = build_hand(pb, spec, scoop, position, orientation)
+        time_step = sim.settings.time_step
+        self.body: HandBody = build_hand(pb, spec, scoop, position, orientation, time_step)
+        # The constraint's error reduction also acts per step: same per-second pull at any step.
+        self._erp = gain_for(WRIST_ERP, time_step)
         self.id = sim.add(name, self.body.body)
         self.orientation = tuple(orientation)
         self.target = np.asarray(position, dtype=float)
         self.constraint = pb.createConstraint(self.id, -1, -1, -1, pybullet.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
                                               list(position), childFrameOrientation=list(orientation))
-        pb.changeConstraint(self.constraint, list(position), list(orientation), maxForce=WRIST_MAX_FORCE)
+        pb.changeConstraint(self.constraint, list(position), list(orientation), maxForce=WRIST_MAX_FORCE,
+                            erp=self._erp)
         self.sigma = 0.0
 
     # -- commands --------------------------------------------------------------------------------
     def set_wrist_target(self, position) -> None:
         """Move the wrist target to ``position`` (m, world); the orientation stays fixed."""
         self.target = np.asarray(position, dtype=float)
-        self.sim.client.changeConstraint(self.constraint, self.target.tolist(), list(self.orientation),
-                                         maxForce=WRIST_MAX_FORCE)
+        self.sim.client.changeConstraint(self.constraint, self.target.tolist(), self.orientation,
+                                         maxForce=WRIST_MAX_FORCE, erp=self._erp)
 
     def set_closure(self, sigma: float) -> None:
         """Drive the fingers toward closure ``sigma`` ∈ [0, 1]."""
@@ -62,18 +67,24 @@ class Robot:
             set_closure(self.sim.client, self.body, self.spec, sigma)
 
     # -- readings -------------------------------------------------------------------------------
-    def wrench(self) -> np.ndarray:
-        """External wrench on the hand: force (N) and torque about {H}'s origin (N·m), world axes."""
-        origin = np.asarray(self.sim.client.getBasePositionAndOrientation(self.id)[0])
-        force = np.zeros(3)
-        torque = np.zeros(3)
-        for c in self.sim.client.getContactPoints(bodyA=self.id):
-            # Normal on B points from B to A and pushes the hand away; PyBullet reports the
-            # friction directions so that they act on A as given (checked by sliding on the table).
-            f = c[9] * np.asarray(c[7]) + c[10] * np.asarray(c[11]) + c[12] * np.asarray(c[13])
-            force += f
-            torque += np.cross(np.asarray(c[5]) - origin, f)
-        return np.concatenate([force, torque])
+    def wrench(self, contacts=None) -> np.ndarray:
+        """External wrench on the hand: force (N) and torque about {H}'s origin (N·m), world axes.
+
+        Args:
+            contacts: this step's ``getContactPoints(bodyA=hand)``, if already queried.
+        """
+        pb = self.sim.client
+        if contacts is None:
+            contacts = pb.getContactPoints(bodyA=self.id)
+        if not contacts:
+            return np.zeros(6)
+        origin = np.asarray(pb.getBasePositionAndOrientation(self.id)[0])
+        # Normal on B points from B to A and pushes the hand away; PyBullet reports the
+        # friction directions so that they act on A as given (checked by sliding on the table).
+        c = np.array([(*p[5], *p[7], p[9], *p[11], p[10], *p[13], p[12]) for p in contacts])
+        forces = c[:, 3:6] * c[:, 6:7] + c[:, 7:10] * c[:, 10:11] + c[:, 11:14] * c[:, 14:15]
+        torques = np.cross(c[:, 0:3] - origin, forces)
+        return np.concatenate([forces.sum(axis=0), torques.sum(axis=0)])
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """{H} origin (m) and orientation (xyzw) in the world."""

@@ -18,7 +18,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from scoop_gym.objects import geometry
-from scoop_gym.objects.decomposition import COLLISION_MARGIN, clip_hull, convex_parts_file
+from scoop_gym.objects.decomposition import COLLISION_MARGIN, clip_hull, convex_parts_file, visual_mesh_file
 from scoop_gym.objects.spec import ObjectSpec
 
 ROLLING_FRICTION = 1e-4
@@ -80,7 +80,7 @@ def spawn_object(
     body = pb.createMultiBody(
         baseMass=spec.mass,
         baseCollisionShapeIndex=_collision_shape(pb, spec, cache_dir),
-        baseVisualShapeIndex=_visual_shape(pb, spec),
+        baseVisualShapeIndex=_visual_shape(pb, spec, cache_dir),
         basePosition=(float(xy[0]), float(xy[1]), 0.0),
         baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, float(yaw))),
         baseInertialFramePosition=spec.com.tolist(),
@@ -150,7 +150,7 @@ def _collision_shape(pb: Any, spec: ObjectSpec, cache_dir: str | os.PathLike | N
     return pb.createCollisionShape(pb.GEOM_MESH, fileName=str(parts), meshScale=[1.0, 1.0, 1.0], flags=0)
 
 
-def _visual_shape(pb: Any, spec: ObjectSpec) -> int:
+def _visual_shape(pb: Any, spec: ObjectSpec, cache_dir=None) -> int:
     p, rgba = spec.params, _PALETTE[zlib.crc32(spec.name.encode()) % len(_PALETTE)]
     if spec.shape == "sphere":
         return pb.createVisualShape(
@@ -171,10 +171,9 @@ def _visual_shape(pb: Any, spec: ObjectSpec) -> int:
         return pb.createVisualShape(
             pb.GEOM_BOX, halfExtents=half, visualFramePosition=spec.com.tolist(), rgbaColor=rgba
         )
-    mesh = geometry.shape_mesh(spec.shape, p)
-    return pb.createVisualShape(
-        pb.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.faces.ravel().tolist(), rgbaColor=rgba
-    )
+    # From a cached file: vertex-list visual meshes leak in PyBullet (decomposition.visual_mesh_file).
+    path = visual_mesh_file(geometry.shape_mesh(spec.shape, p), cache_dir)
+    return pb.createVisualShape(pb.GEOM_MESH, fileName=str(path), rgbaColor=rgba)
 
 
 def _principal_inertia(tensor: np.ndarray) -> tuple[list[float], list[float]]:

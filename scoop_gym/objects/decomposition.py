@@ -67,6 +67,31 @@ def mesh_key(mesh: trimesh.Trimesh, params: dict[str, Any] | None = None) -> str
     return digest.hexdigest()[:24]
 
 
+def visual_mesh_file(mesh: trimesh.Trimesh, cache_dir: str | os.PathLike | None = None) -> Path:
+    """Return an OBJ of ``mesh`` for a visual shape, written once into the cache.
+
+    PyBullet leaks ~140 KiB per reset for visual meshes given as vertex lists in DIRECT mode;
+    the same mesh loaded from a file does not (measured over 300 resets).
+    """
+    folder = Path(cache_dir).expanduser() if cache_dir is not None else default_cache_dir()
+    digest = hashlib.sha256(b"visual-v1")
+    digest.update(np.ascontiguousarray(mesh.vertices, dtype="<f8").tobytes())
+    digest.update(np.ascontiguousarray(mesh.faces, dtype="<i8").tobytes())
+    target = folder / f"visual-{digest.hexdigest()[:24]}.obj"
+    if target.is_file():
+        return target
+    folder.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".visual-", suffix=".obj", dir=folder)
+    os.close(fd)
+    try:
+        mesh.export(tmp, file_type="obj", include_normals=False, include_color=False, include_texture=False)
+        os.replace(tmp, target)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return target
+
+
 def convex_parts_file(
     pb: Any,
     mesh: trimesh.Trimesh,

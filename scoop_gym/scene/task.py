@@ -27,6 +27,8 @@ class SuccessCriteria:
         knock_distance: object displacement before closing that counts as knocked, m.
         knock_tilt: object tilt before closing that counts as knocked, rad.
         max_speed: any body faster than this is a physics blow-up, m/s.
+        release_height: hand rise after closing beyond which an object no longer touched by the
+            hand counts as lost (the episode ends early), m.
     """
 
     lift_height: float = 0.06
@@ -35,6 +37,7 @@ class SuccessCriteria:
     knock_distance: float = 0.03
     knock_tilt: float = 0.35
     max_speed: float = 5.0
+    release_height: float = 0.03
 
 
 @dataclass
@@ -139,6 +142,12 @@ class ScoopTask:
         if success:
             return Evaluation(st.phase, True, True, None, rise, carry, True)
         terminated = "hit_object" in st.flags
+        # Decided early: the hand has lifted away and nothing of it touches the object any more.
+        if (st.phase == Phase.LIFT and not hand_touches_object and st.close_height is not None
+                and hand_z > st.close_height + c.release_height):
+            terminated = True
+            if not st.flags:
+                self._flag("dropped" if st.max_rise >= 0.02 else "slip_during_lift")
         return Evaluation(st.phase, False, terminated, self.failure_reason() if terminated else None, rise, carry,
                           hand_touches_object)
 

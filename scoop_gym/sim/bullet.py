@@ -9,6 +9,8 @@ not fully clear, see panda-gym#94).
 
 from __future__ import annotations
 
+import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +29,7 @@ class SolverSettings:
     """
 
     time_step: float = 1.0 / 240.0
-    solver_iterations: int = 20
+    solver_iterations: int = 50
     substeps: int = 6
 
     @property
@@ -36,8 +38,28 @@ class SolverSettings:
         return self.time_step * self.substeps
 
     def refined(self, factor: int) -> SolverSettings:
-        """The same control rate with a ``factor``-times finer physics step (a reference run)."""
-        return SolverSettings(self.time_step / factor, self.solver_iterations * factor, self.substeps * factor)
+        """The same control rate and solver iterations per step with a ``factor``-times finer
+        physics step: the reference that outcomes must agree with (docs/results.md)."""
+        return SolverSettings(self.time_step / factor, self.solver_iterations, self.substeps * factor)
+
+
+def _connect(gui: bool) -> BulletClient:
+    """A new client; in DIRECT mode PyBullet's C-level "argv[0]=" line is kept off stdout."""
+    if gui:
+        return BulletClient(connection_mode=pybullet.GUI)
+    try:
+        sys.stdout.flush()
+        saved = os.dup(1)
+    except (OSError, ValueError):  # no real stdout file descriptor
+        return BulletClient(connection_mode=pybullet.DIRECT)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        return BulletClient(connection_mode=pybullet.DIRECT)
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 class Sim:
@@ -50,7 +72,7 @@ class Sim:
 
     def __init__(self, gui: bool = False, settings: SolverSettings | None = None):
         self.settings = settings or SolverSettings()
-        self.pb: BulletClient | None = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.pb: BulletClient | None = _connect(gui)
         self.gui = gui
         self.bodies: dict[str, int] = {}
         self.reset_world()

@@ -1,0 +1,144 @@
+"""Physics behaviour a user would notice: scoops matter, failures are named, blow-ups are caught.
+
+Each comparison runs the scripted controller on a fixed wall angle with the env's full
+randomization (gap, yaw, friction, mass), a handful of seeds per condition.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+import pytest
+
+from scoop_gym import ScoopDesign, ScoopGraspController, run_trials
+from scoop_gym.control.action import encode_action
+from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+from scoop_gym.objects import ObjectSpec
+
+TRIALS = 5
+# A scoop long enough (90 mm) to reach past the large box's 70 mm side: its plate stops on
+# the table, below the box's centre of mass.
+LONG_SCOOP = ScoopDesign.from_mm_deg(35, -10, 90, 65, 0, name="long")
+# A thin flat object lying on the table, 30 mm tall.
+FLAT_BOX = ObjectSpec(name="flat_box", mass=0.15, shape="box", params={"size": [0.08, 0.15, 0.03]})
+
+
+def _rate(hand: str, scoop, obj, angle: float = 0.4) -> float:
+    outcomes = run_trials(hand, scoop, obj, trials=TRIALS, seed=100, wall_angles=angle, workers=1)
+    return sum(o.success for o in outcomes) / len(outcomes)
+
+
+@pytest.mark.parametrize("obj", ["drink_can", "wooden_ball"])
+def test_softhand_needs_a_scoop_against_the_wall(obj):
+    """Without a scoop the SoftHand pushes the object into the wall and cannot lift it; 2B can."""
+    assert _rate("softhand", "none", obj) <= 0.2
+    assert _rate("softhand", "2B", obj) >= 0.6
+
+
+def test_softhand_large_box_needs_a_long_scoop():
+    """The 120 x 160 x 70 mm box lying against the wall: no scoop fails, a 90 mm scoop lifts it."""
+    assert _rate("softhand", "none", "large_box") <= 0.2
+    assert _rate("softhand", [("long", LONG_SCOOP)], "large_box") >= 0.6
+
+
+def test_ssg_designed_scoop_beats_original_on_a_mug():
+    """The deeper, offset 1C scoop holds a mug against the wall that the original scoop loses."""
+    assert _rate("ssg", "1C", "coffee_mug") >= _rate("ssg", "OS", "coffee_mug") + 0.4
+
+
+def test_ssg_thin_flat_object_needs_scoop_length():
+    """A 30 mm flat box: the 101 mm original scoop gets under the fingers' reach, the 65 mm 1A does not."""
+    assert _rate("ssg", "OS", [FLAT_BOX]) >= 0.6
+    assert _rate("ssg", "1A", [FLAT_BOX]) <= 0.2
+
+
+def test_an_object_too_deep_for_the_hand_fails_with_a_named_reason():
+    """The 120 mm deep box does not fit between the SSG's fingers and its original scoop."""
+    outcomes = run_trials("ssg", "OS", "large_box", trials=3, seed=0, wall_angles=0.4, workers=1)
+    assert not any(o.success for o in outcomes)
+    assert {o.failure_reason for o in outcomes} <= {"scoop_did_not_fit", "slip_during_lift", "dropped"}
+
+
+def test_success_rates_depend_on_the_scoop_within_an_object():
+    """On one object, the catalog scoops do not all score alike (the benchmark discriminates)."""
+    outcomes = run_trials("softhand", "none,2A,2B,2D", "wooden_ball", trials=3, seed=0, wall_angles=0.4,
+                          workers=1)
+    rates = {}
+    for o in outcomes:
+        rates.setdefault(o.scoop, []).append(o.success)
+    means = [np.mean(v) for v in rates.values()]
+    assert max(means) - min(means) >= 0.5
+
+
+def test_no_wall_contact_is_reported_when_the_hand_never_reaches_the_wall():
+    """An agent that never moves toward the wall fails with ``no_wall_contact``."""
+    env = ScoopGraspEnv(hand="ssg", scoop="OS", object="drink_can", wall_angle=0.0, max_episode_steps=40)
+    obs, info = env.reset(seed=0)
+    for t in range(40):
+        obs, _, terminated, truncated, info = env.step(encode_action([0.0, 0.0, 0.0], 1.0 if t > 5 else 0.0))
+        if terminated or truncated:
+            break
+    env.close()
+    assert truncated and not info["is_success"]
+    assert info["failure_reason"] == "no_wall_contact"
+
+
+def test_physics_blow_up_ends_the_episode_with_a_reason():
+    """A body thrown at 40 m/s is a blow-up: the episode terminates as ``unstable``."""
+    env = ScoopGraspEnv(hand="ssg", scoop="OS", object="drink_can", wall_angle=0.0)
+    obs, _ = env.reset(seed=0)
+    obj = env.sim.body("object")
+    env.sim.client.resetBaseVelocity(obj, [0.0, 0.0, 40.0], [0.0, 0.0, 0.0])
+    _, _, terminated, _, info = env.step(encode_action([0.0, 0.0, 0.0], 0.0))
+    env.close()
+    assert terminated and info["failure_reason"] == "unstable"
+
+
+def test_scripted_controller_follows_the_phase_sequence():
+    """A successful scripted grasp goes through approach, slide, close and lift, in order."""
+    env = ScoopGraspEnv(hand="softhand", scoop="2B", object="wooden_ball", wall_angle=0.4)
+    ctrl = ScoopGraspController(env.control_dt)
+    obs, info = env.reset(seed=100)
+    phases = [info["phase"]]
+    while True:
+        obs, _, terminated, truncated, info = env.step(ctrl(obs))
+        if info["phase"] != phases[-1]:
+            phases.append(info["phase"])
+        if terminated or truncated:
+            break
+    env.close()
+    assert info["is_success"]
+    assert phases == ["approach", "slide", "close", "lift"]
+
+
+def test_slide_holds_the_normal_force_near_its_set_point():
+    """During the slide the PI loop keeps the wall force near 2 N (not the 50–90 N of a rigid plate)."""
+    env = ScoopGraspEnv(hand="ssg", scoop="OS", object="drink_can", wall_angle=1.0, randomize=False)
+    ctrl = ScoopGraspController(env.control_dt)
+    obs, info = env.reset(seed=0)
+    forces = []
+    while True:
+        obs, _, terminated, truncated, info = env.step(ctrl(obs))
+        if ctrl.phase.name == "SLIDE" and info["phase"] == "slide":
+            forces.append(info["contact_forces"]["hand_wall"])
+        if terminated or truncated or ctrl.phase.name == "CLOSE":
+            break
+    env.close()
+    settled = forces[len(forces) // 3:]
+    assert len(settled) >= 5
+    assert 1.0 <= float(np.median(settled)) <= 3.5
+
+
+def test_scoop_plate_is_rebuilt_per_design_without_stale_geometry():
+    """A new design at reset changes the simulated plate's length (no cached geometry)."""
+    env = ScoopGraspEnv(hand="ssg", scoop="1A", object="drink_can", wall_angle=0.0)
+    lengths = []
+    for scoop in ("1A", "1B", "OS"):
+        env.reset(seed=0, options={"scoop": scoop})
+        link = env.robot.body.scoop_link
+        aabb_lo, aabb_hi = env.sim.client.getAABB(env.robot.id, link)
+        # The plate hangs along z_H (down): its vertical extent is its length (plus lean).
+        lengths.append(aabb_hi[2] - aabb_lo[2])
+        assert pybullet.getNumJoints(env.robot.id, physicsClientId=env.sim.client._client) > 0
+    env.close()
+    np.testing.assert_allclose(lengths, [0.065, 0.110, 0.101], atol=0.006)
