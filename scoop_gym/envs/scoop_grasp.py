@@ -240,9 +240,11 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         if self.render_mode != "rgb_array" or self.layout is None:
             return None
         pb = self.sim.client
-        target = self.layout.from_wall([-0.05, 0.0, 0.08])
-        view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 0.55,
-                                                    math.degrees(self.layout.wall_angle) - 60.0, -25.0, 0.0, 2)
+        # A side view along the wall, a little from the room side: the scoop between wall and
+        # object stays visible.
+        target = self.layout.from_wall([-0.07, 0.0, 0.08])
+        view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 0.45,
+                                                    math.degrees(self.layout.wall_angle) - 20.0, -15.0, 0.0, 2)
         proj = pb.computeProjectionMatrixFOV(50.0, 4.0 / 3.0, 0.05, 3.0)
         _, _, rgba, _, _ = pb.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER)
         return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
