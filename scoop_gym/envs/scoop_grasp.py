@@ -38,7 +38,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     about the approach axis z_H, which points down). The agent drives
     the wrist and the fingers: approach the wall, slide the scoop down between wall and
     object under force control, close, lift and carry. The reference policy is
-    :class:`scoop_gym.control.ScoopGraspController`.
+    :class:`scoop_gym.control.scripted.ScoopGraspController`.
 
     ## Action Space
     ``Box(-1, 1, (4,), float32)``: wrist velocity along x_W (into the wall), y_W (along the
@@ -47,10 +47,11 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     by default).
 
     ## Observation Space
-    ``obs_mode="state"``: ``Box(-inf, inf, (26,), float32)``, SI units, task frame {W}
+    ``obs_mode="state"``: ``Box(-inf, inf, (23,), float32)``, SI units, task frame {W}
     (origin on the wall face at table height, x_W into the wall, z_W up); layout in
     :data:`scoop_gym.control.signals.STATE_LAYOUT`: phase one-hot (4), wrist force (3, N)
-    and torque (3, N·m) from the tared 6-axis F/T reading, hand position (3, m) and
+    and torque (3, N·m) of the 6-axis wrist F/T reading (the external wrench through the
+    hand's contacts, docs/modelling.md), hand position (3, m) and
     velocity (3, m/s), closure commanded (1) and measured (1), scoop hinge deflection (1,
     rad), perceived object height and depth (2, m), scoop length (1, m; 0 without a scoop),
     time (1, s).
@@ -67,8 +68,9 @@ class ScoopGraspEnv(gym.Env, EzPickle):
 
     ## Episode End
     Terminated on success (object lifted 6 cm and carried 3 cm from the wall, held for
-    0.25 s), when the hand knocks the object before closing (``hit_object``), or on a
-    physics blow-up (``unstable``). Truncated after ``max_episode_steps`` control steps
+    0.25 s), when the hand knocks the object before closing (``hit_object``), when the hand
+    has risen 3 cm after closing and no longer touches the object (``dropped`` or
+    ``slip_during_lift``), or on a physics blow-up (``unstable``). Truncated after ``max_episode_steps`` control steps
     (160 = 4 s). ``info["failure_reason"]`` names why an episode that ended failed.
 
     ## Arguments
@@ -83,7 +85,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     - ``randomize``: apply the pose/friction/mass randomization (default True).
     - ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer) or ``"human"`` (GUI).
     - ``obs_mode``: ``"state"``.
-    - ``solver``: :class:`scoop_gym.sim.SolverSettings` (time step, iterations, substeps).
+    - ``solver``: :class:`scoop_gym.sim.bullet.SolverSettings` (time step, iterations, substeps).
     - ``max_episode_steps``: control steps before truncation.
 
     ``reset(options={"scoop": ..., "object": ..., "wall_angle": ..., "gap": ...})`` changes any
