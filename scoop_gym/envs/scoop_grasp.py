@@ -135,6 +135,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self._last_eval: Evaluation | None = None
         self._hand_contacts: tuple = ()
         self._contact_forces: dict[str, float] = {}
+        self._hand_position = np.zeros(3)
+        self._hand_velocity = np.zeros(3)
 
     # -- argument checks -----------------------------------------------------------------------
     @staticmethod
@@ -202,7 +204,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         velocity_w, sigma = decode_action(action)
         robot, layout = self.robot, self.layout
         # Integrate the wrist target in {W}; keep it within WRIST_LEAD of the hand (anti-windup).
-        hand_w = layout.to_wall(robot.pose()[0])
+        hand_w = layout.to_wall(self._hand_position)  # read after the last physics step
         target_w = layout.to_wall(robot.target) + velocity_w * self.control_dt
         lead = target_w - hand_w
         norm = np.linalg.norm(lead)
@@ -210,15 +212,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             target_w = hand_w + lead * (WRIST_LEAD / norm)
         target_w[2] = max(target_w[2], 0.0)
         robot.set_closure(sigma)
-        # Move the wrist target smoothly over the substeps: a target that jumps once per control
-        # step makes the hand accelerate in pulses that the F/T sensor would read as contacts.
-        start = robot.target
-        end = layout.from_wall(target_w)
-        n = self.sim.settings.substeps
-        step = self.sim.client.stepSimulation
-        for k in range(1, n + 1):
-            robot.set_wrist_target(start + (end - start) * (k / n))
-            step()
+        robot.glide_wrist(layout.from_wall(target_w), self.sim.settings.substeps, self.sim.client.stepSimulation)
         self._steps += 1
 
         evaluation = self._evaluate()
@@ -291,10 +285,11 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
 
     def _read_contacts(self) -> None:
-        """Query the hand's and the object's contacts once per control step.
+        """Query the hand's and the object's contacts (and the hand's state) once per control step.
 
-        Sets ``self._hand_contacts`` (raw PyBullet tuples, for the F/T reading) and
-        ``self._contact_forces`` (summed normal forces per pair, N, for ``info``).
+        Sets ``self._hand_contacts`` (raw PyBullet tuples, for the F/T reading),
+        ``self._contact_forces`` (summed normal forces per pair, N, for ``info``), and
+        ``self._hand_position`` / ``self._hand_velocity`` ({H} origin, m, and m/s, world).
         """
         pb = self.sim.client
         bodies = self.sim.bodies
@@ -318,18 +313,21 @@ class ScoopGraspEnv(gym.Env, EzPickle):
                 forces["object_wall"] += c[9]
         self._hand_contacts = hand_contacts
         self._contact_forces = forces
+        # The hand's pose and velocity, read once for the task and the observation.
+        self._hand_position = self.robot.pose()[0]
+        self._hand_velocity = self.robot.velocity()
 
     def _evaluate(self) -> Evaluation:
         robot = self.robot
         pb = self.sim.client
         self._read_contacts()
-        hand_pos, _ = robot.pose()
+        hand_pos = self._hand_position
         obj_id = self.sim.body("object")
         pos, orn = pb.getBasePositionAndOrientation(obj_id)
         com_w = self.layout.to_wall(np.asarray(pos))
         up = np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
         tip = robot.scoop_tip()
-        speeds = [np.linalg.norm(pb.getBaseVelocity(obj_id)[0]), np.linalg.norm(robot.velocity())]
+        speeds = [np.linalg.norm(pb.getBaseVelocity(obj_id)[0]), np.linalg.norm(self._hand_velocity)]
         f = self._contact_forces
         wall_id = self.sim.body("wall")
         finite = bool(np.all(np.isfinite(com_w)) and np.all(np.isfinite(hand_pos)))
@@ -346,13 +344,13 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         robot, layout = self.robot, self.layout
         R = layout.wall_rotation
         wrench = robot.wrench(self._hand_contacts)
-        pos, _ = robot.pose()
+        pos = self._hand_position
         return Signals(
             phase=phase,
             force=R.T @ wrench[:3],
             torque=R.T @ wrench[3:],
             hand_position=layout.to_wall(pos),
-            hand_velocity=R.T @ robot.velocity(),
+            hand_velocity=R.T @ self._hand_velocity,
             closure_command=robot.sigma,
             closure=robot.closure(),
             hinge=robot.hinge_angle(),

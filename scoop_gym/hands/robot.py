@@ -10,6 +10,8 @@ used: on the 19-joint SoftHand it carries solver noise of tens of newtons.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pybullet
 
@@ -50,14 +52,29 @@ class Robot:
                                               list(position), childFrameOrientation=list(orientation))
         pb.changeConstraint(self.constraint, list(position), list(orientation), maxForce=WRIST_MAX_FORCE,
                             erp=self._erp)
+        # Bound once: called every physics step (BulletClient builds a partial on each attribute access).
+        self._change_constraint = functools.partial(pybullet.changeConstraint, self.constraint,
+                                                    physicsClientId=pb._client)
         self.sigma = 0.0
 
     # -- commands --------------------------------------------------------------------------------
     def set_wrist_target(self, position) -> None:
         """Move the wrist target to ``position`` (m, world); the orientation stays fixed."""
         self.target = np.asarray(position, dtype=float)
-        self.sim.client.changeConstraint(self.constraint, self.target.tolist(), self.orientation,
-                                         maxForce=WRIST_MAX_FORCE, erp=self._erp)
+        self._change_constraint(self.target.tolist(), self.orientation, maxForce=WRIST_MAX_FORCE, erp=self._erp)
+
+    def glide_wrist(self, end, substeps: int, step) -> None:
+        """Move the wrist target to ``end`` in ``substeps`` equal increments, calling ``step()``
+        (one physics step) after each: a target that jumps once per control step would make the
+        hand accelerate in pulses that the F/T sensor reads as contacts."""
+        start = self.target
+        delta = np.asarray(end, dtype=float) - start
+        change, orn, erp = self._change_constraint, self.orientation, self._erp
+        for k in range(1, substeps + 1):
+            target = start + delta * (k / substeps)
+            change(target.tolist(), orn, maxForce=WRIST_MAX_FORCE, erp=erp)
+            step()
+        self.target = target
 
     def set_closure(self, sigma: float) -> None:
         """Drive the fingers toward closure ``sigma`` ∈ [0, 1]."""
