@@ -132,7 +132,6 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.object: ObjectSpec | None = None
         self._steps = 0
         self._potential = 0.0
-        self._last_eval: Evaluation | None = None
         self._hand_contacts: tuple = ()
         self._contact_forces: dict[str, float] = {}
         self._hand_position = np.zeros(3)
@@ -189,7 +188,6 @@ class ScoopGraspEnv(gym.Env, EzPickle):
                         np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2])
         self._steps = 0
         self._potential = 0.0
-        self._last_eval = None
         signals = self._signals(Phase.APPROACH)
         return signals.to_array(), self._info(None, {})
 
@@ -216,7 +214,6 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self._steps += 1
 
         evaluation = self._evaluate()
-        self._last_eval = evaluation
         h = self.task.criteria.lift_height
         potential = min(max(evaluation.object_rise, 0.0), h) / h
         terms = {"lift_shaping": 5.0 * (potential - self._potential), "success": 10.0 * evaluation.is_success}

@@ -22,7 +22,7 @@ bending is a compliant contact, which sets the normal force against the wall.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pybullet
@@ -128,7 +128,6 @@ class HandSpec:
     pad_stiffness: float = 4000.0
     pad_damping: float = 40.0
     color: tuple[float, float, float, float] = (0.25, 0.25, 0.28, 1.0)
-    meta: dict = field(default_factory=dict, compare=False)
 
     @property
     def n_joints(self) -> int:
@@ -165,7 +164,6 @@ class HandBody:
         closed_angles: reference angle of each finger joint at σ = 1, rad.
         passive: mask of passive (abduction) joints.
         max_torques: drive torque limit of each finger joint, N·m.
-        fingertip_links: link index of each finger's distal phalanx.
         mass: total mass, kg.
         drive_gain: per-step position gain of the drives at this world's time step.
     """
@@ -177,7 +175,6 @@ class HandBody:
     closed_angles: np.ndarray
     passive: np.ndarray
     max_torques: np.ndarray
-    fingertip_links: list[int]
     mass: float
     drive_gain: float
 
@@ -209,7 +206,7 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
     palm_col, palm_vis = _box(pb, [px / 2, py / 2, pz / 2], (spec.palm_center_x, 0.0, -pz / 2), spec.color)
 
     masses, cols, viss, poss, orns, inertial_pos, parents, types, axes = [], [], [], [], [], [], [], [], []
-    closed, passive, torques, tips, finger_joints = [], [], [], [], []
+    closed, passive, torques, finger_joints = [], [], [], []
     scoop_joint = scoop_link = None
 
     def add_link(mass, col, vis, pos, orn, com, parent, jtype, axis):
@@ -253,7 +250,6 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
             parent = idx + 1  # createMultiBody counts parents from 1 (0 is the base)
             pos = [0.0, 0.0, j.length]
             orn = [0.0, 0.0, 0.0, 1.0]
-        tips.append(len(masses) - 1)
 
     body = pb.createMultiBody(
         baseMass=spec.palm_mass,
@@ -301,7 +297,7 @@ def build_hand(pb, spec: HandSpec, scoop: ScoopDesign | None, position, orientat
 
     total_mass = spec.palm_mass + sum(masses)
     hand = HandBody(body, finger_joints, scoop_joint, scoop_link, np.asarray(closed), np.asarray(passive),
-                    np.asarray(torques), tips, total_mass, gain_for(spec.drive_gain, time_step))
+                    np.asarray(torques), total_mass, gain_for(spec.drive_gain, time_step))
     # The scoop hinge: PyBullet's implicit joint motor holds the rest angle up to the yield
     # torque (an explicit spring on a 30 g plate is unstable at 240 Hz, and PyBullet's joint
     # limits are too soft to act as the stop under a squeeze).

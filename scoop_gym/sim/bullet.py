@@ -134,12 +134,6 @@ class Sim:
         lin, ang = self.client.getBaseVelocity(self.bodies[name])
         return np.asarray(lin), np.asarray(ang)
 
-    def contact_points(self, a: str, b: str | None = None) -> tuple:
-        """Contacts between body ``a`` and body ``b`` (or anything)."""
-        if b is None:
-            return self.client.getContactPoints(bodyA=self.bodies[a])
-        return self.client.getContactPoints(bodyA=self.bodies[a], bodyB=self.bodies[b])
-
     # -- stepping -------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps."""

@@ -1,0 +1,74 @@
+"""The sim wrapper alone: its own client, named bodies, snapshots, a full reset, a safe close."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet
+import pytest
+
+from scoop_gym.sim.bullet import Sim, SolverSettings
+
+
+def _ball(sim: Sim, name: str, z: float) -> int:
+    pb = sim.client
+    body = pb.createMultiBody(0.1, pb.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.02), -1, [0, 0, z])
+    return sim.add(name, body)
+
+
+def test_bodies_are_named_and_unique():
+    sim = Sim()
+    _ball(sim, "ball", 1.0)
+    with pytest.raises(ValueError, match="already exists"):
+        sim.add("ball", 0)
+    assert sim.body("ball") == sim.bodies["ball"]
+    sim.remove("ball")
+    assert "ball" not in sim.bodies
+    sim.close()
+
+
+def test_two_worlds_do_not_share_state():
+    a, b = Sim(), Sim()
+    _ball(a, "ball", 1.0)
+    assert b.client.getNumBodies() == 0 and a.client.getNumBodies() == 1
+    a.close()
+    b.close()
+
+
+def test_restore_state_brings_back_the_snapshot():
+    sim = Sim()
+    _ball(sim, "ball", 1.0)
+    state = sim.save_state()
+    sim.step(60)
+    fallen = sim.get_base_pose("ball")[0][2]
+    sim.restore_state(state)
+    assert sim.get_base_pose("ball")[0][2] == pytest.approx(1.0)
+    assert fallen < 1.0
+    assert np.allclose(sim.get_base_velocity("ball")[0], 0.0)
+    sim.remove_state(state)
+    sim.close()
+
+
+def test_reset_world_is_a_full_reset_and_keeps_settings():
+    sim = Sim(settings=SolverSettings(time_step=1 / 480, solver_iterations=7, substeps=12))
+    _ball(sim, "ball", 1.0)
+    sim.reset_world()
+    assert sim.bodies == {} and sim.client.getNumBodies() == 0
+    params = sim.client.getPhysicsEngineParameters()
+    assert params["fixedTimeStep"] == pytest.approx(1 / 480) and params["numSolverIterations"] == 7
+    assert sim.settings.control_dt == pytest.approx(12 / 480)
+    sim.close()
+
+
+def test_refined_settings_keep_the_control_rate():
+    s = SolverSettings()
+    r = s.refined(4)
+    assert r.time_step == pytest.approx(s.time_step / 4) and r.control_dt == pytest.approx(s.control_dt)
+    assert r.solver_iterations == s.solver_iterations
+
+
+def test_close_twice_is_safe_and_use_after_close_raises():
+    sim = Sim()
+    sim.close()
+    sim.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        sim.client.getNumBodies()
