@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design.scoop import DESIGN_FIELDS, ScoopDesign
 
 SUPPORTED_HANDS: tuple[str, ...] = ("ssg", "softhand")
@@ -209,20 +209,7 @@ def save_catalog(
     doc: dict[str, Any] = {"hand": hand, "units": "m, rad", "scoops": entries}
     if meta is not None:
         doc["meta"] = dict(meta)
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(doc, indent=2) + "\n"
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return out
+    return atomic_write_json(path, doc)
 
 
 def resolve_scoop_list(hand: str, arg: str | Sequence[str]) -> list[tuple[str, ScoopDesign | None]]:

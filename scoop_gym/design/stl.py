@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from scoop_gym.atomic import atomic_write_bytes
 from scoop_gym.design.scoop import ScoopDesign
 
 TAB_HEIGHT_MM = 12.0
@@ -124,17 +124,4 @@ def export_stl(design: ScoopDesign, path: str | os.PathLike[str], **kwargs: floa
     Returns:
         The path written.
     """
-    data = scoop_mesh(design, **kwargs).export(file_type="stl")
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return out
+    return atomic_write_bytes(path, scoop_mesh(design, **kwargs).export(file_type="stl"))

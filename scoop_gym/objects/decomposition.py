@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from scoop_gym.atomic import atomic_write_text
+
 CACHE_ENV = "SCOOP_GYM_CACHE"
 """Environment variable naming the scoop_gym cache root (decompositions go to its ``vhacd/`` folder)."""
 
@@ -80,16 +82,8 @@ def visual_mesh_file(mesh: trimesh.Trimesh, cache_dir: str | os.PathLike | None 
     target = folder / f"visual-{digest.hexdigest()[:24]}.obj"
     if target.is_file():
         return target
-    folder.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".visual-", suffix=".obj", dir=folder)
-    os.close(fd)
-    try:
-        mesh.export(tmp, file_type="obj", include_normals=False, include_color=False, include_texture=False)
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return target
+    text = mesh.export(file_type="obj", include_normals=False, include_color=False, include_texture=False)
+    return atomic_write_text(target, text)
 
 
 def convex_parts_file(

@@ -17,13 +17,13 @@ import functools
 import importlib.resources
 import os
 import re
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from scoop_gym.atomic import atomic_write_text
 from scoop_gym.objects.geometry import MESH_SUFFIXES
 from scoop_gym.objects.spec import ObjectSpec
 
@@ -109,17 +109,7 @@ def save_object_set(
     path = Path(path).expanduser().resolve()
     doc: dict[str, Any] = {"description": description} if description else {}
     doc["objects"] = [spec.to_dict(base_dir=path.parent) for spec in objects]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            yaml.safe_dump(doc, f, sort_keys=False, default_flow_style=None)
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
+    return atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
 
 
 @functools.lru_cache(maxsize=1)
