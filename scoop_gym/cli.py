@@ -108,7 +108,8 @@ def format_table(rows: Sequence[dict]) -> str:
 def _add_evaluate(sub) -> None:
     p = sub.add_parser("evaluate", help="run scripted scoop grasp trials and write success rates",
                        description="Run TRIALS scripted scoop grasps per (scoop, object[, wall angle]) and "
-                                   "write one JSON row per (scoop, object).")
+                                   "write one JSON row per (scoop, object). Finished trials are logged to "
+                                   "OUT's .trials.jsonl as they end; the same command resumes after a kill.")
     p.add_argument("--hand", required=True, help="ssg or softhand")
     p.add_argument("--scoops", default=None,
                    help="comma list of catalog names, 'original', 'none' and catalog JSON paths "
@@ -140,12 +141,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     angles = parse_wall_angles(args.wall_angles)
     scoops = args.scoops if args.scoops is not None else ",".join([*CATALOGS[hand], NO_SCOOP_NAME])
     out = Path(args.out) if args.out else Path("runs") / f"evaluate-{hand}-seed{args.seed}" / "results.json"
+    # Each finished trial goes to a log beside the results: re-running the command resumes.
+    log = out.with_name(out.stem + ".trials.jsonl")
+    out.parent.mkdir(parents=True, exist_ok=True)
     outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
-                          gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize)
+                          gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log)
     rows = summarize(outcomes)
     atomic_write_json(out, rows)
     print(format_table(rows))
-    print(f"\n{len(outcomes)} trials -> {out}")
+    print(f"\n{len(outcomes)} trials -> {out} (trial log: {log})")
     return 0
 
 

@@ -7,6 +7,8 @@ seeded ``seed + k`` whatever the pool size, so results do not depend on ``worker
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 from collections import Counter
@@ -51,6 +53,14 @@ class TrialSpec:
     randomize: bool = True
     solver: object = None
 
+    def key(self) -> str:
+        """Identifies the trial in a resumable log: everything its outcome depends on."""
+        design = None if self.scoop is None else self.scoop.to_dict()
+        text = json.dumps([self.hand, self.scoop_name, design, self.obj.to_dict(), self.seed, self.wall_angle,
+                           self.gap, self.randomize, None if self.solver is None else vars(self.solver)],
+                          sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:20]
+
 
 _WORKER_ENVS: dict = {}
 
@@ -94,8 +104,11 @@ def default_workers() -> int:
 
 
 def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: bool = False,
-              desc: str = "trials") -> list[TrialOutcome]:
-    """Run trial specs, in order of ``specs`` in the result, on ``workers`` processes."""
+              desc: str = "trials", on_result=None) -> list[TrialOutcome]:
+    """Run trial specs, in order of ``specs`` in the result, on ``workers`` processes.
+
+    ``on_result(spec, outcome)`` is called as each trial finishes (in ``specs`` order).
+    """
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
@@ -109,13 +122,17 @@ def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: 
         if workers == 1 or len(specs) <= 1:
             for s in specs:
                 results.append(run_one(s))
+                if on_result:
+                    on_result(s, results[-1])
                 if bar:
                     bar.update()
         else:
             chunk = max(1, min(8, len(specs) // (workers * 4)))
             with ProcessPoolExecutor(max_workers=workers) as pool:
-                for r in pool.map(run_one, specs, chunksize=chunk):
+                for s, r in zip(specs, pool.map(run_one, specs, chunksize=chunk), strict=True):
                     results.append(r)
+                    if on_result:
+                        on_result(s, r)
                     if bar:
                         bar.update()
     finally:
@@ -126,7 +143,7 @@ def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: 
 
 def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall_angles=None,
                gap: float | None = None, workers: int | None = 1, progress: bool = False,
-               randomize: bool = True, solver=None) -> list[TrialOutcome]:
+               randomize: bool = True, solver=None, log: str | os.PathLike | None = None) -> list[TrialOutcome]:
     """Run ``trials`` scripted scoop grasps per (scoop, object[, wall angle]).
 
     Args:
@@ -143,6 +160,9 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
         progress: show a progress bar.
         randomize: randomize pose, friction and mass.
         solver: :class:`scoop_gym.sim.bullet.SolverSettings` or None.
+        log: a JSONL file of finished trials. Each trial is appended (and synced) as it ends;
+            trials already in the file are not run again, so a killed run resumes where it
+            stopped without losing or repeating a trial.
 
     Returns:
         One :class:`TrialOutcome` per trial, ordered by scoop, object, angle, trial.
@@ -166,7 +186,39 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver)
              for name, design in scoop_list for obj in object_list for angle in angle_list
              for k in range(trials)]
-    return run_specs(specs, workers=workers, progress=progress, desc=f"{hand} trials")
+    if log is None:
+        return run_specs(specs, workers=workers, progress=progress, desc=f"{hand} trials")
+    done = read_log(log)
+    todo = [s for s in specs if s.key() not in done]
+    with open(log, "a+", encoding="utf-8") as fh:
+        if fh.tell() > 0:
+            fh.seek(fh.tell() - 1)
+            if fh.read(1) != "\n":
+                fh.write("\n")  # end a line torn by a kill, so the next entry starts clean
+
+        def append(spec: TrialSpec, outcome: TrialOutcome) -> None:
+            fh.write(json.dumps({"key": spec.key(), "outcome": outcome.to_dict()}) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+            done[spec.key()] = outcome
+
+        run_specs(todo, workers=workers, progress=progress, desc=f"{hand} trials", on_result=append)
+    return [done[s.key()] for s in specs]
+
+
+def read_log(path: str | os.PathLike) -> dict[str, TrialOutcome]:
+    """Finished trials of a JSONL trial log by key; a torn last line (a kill mid-write) is ignored."""
+    done: dict[str, TrialOutcome] = {}
+    if not os.path.exists(path):
+        return done
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                entry = json.loads(line)
+                done[entry["key"]] = TrialOutcome(**entry["outcome"])
+            except (json.JSONDecodeError, KeyError, TypeError):
+                continue
+    return done
 
 
 def summarize(outcomes: Sequence[TrialOutcome]) -> list[dict]:
