@@ -331,6 +331,10 @@ def _add_validate(sub) -> None:
                                    "and resident memory over many resets (docs/results.md).")
     p.add_argument("--what", default="solver,memory", help="comma list of: solver, memory")
     p.add_argument("--trials", type=int, default=1, help="seeds per condition in the solver study")
+    p.add_argument("--hz", type=int, default=240, help="physics rate under test, Hz; a multiple of the 40 Hz "
+                                                        "control rate (default: 240)")
+    p.add_argument("--iterations", type=int, default=None,
+                   help="solver iterations per step under test (default: the env's)")
     p.add_argument("--resets", type=int, default=2000, help="resets in the memory study")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--out", default=None, help="also write the figures to this JSON file")
@@ -346,10 +350,20 @@ def cmd_validate(args: argparse.Namespace) -> int:
         raise ValueError(f"--what takes solver and/or memory, got {sorted(unknown)}")
     result: dict = {}
     if "solver" in what:
-        r = validation.solver_agreement(trials=args.trials, workers=args.workers, progress=True)
+        from scoop_gym.sim.bullet import SolverSettings
+
+        default = SolverSettings()
+        control_hz = round(1.0 / default.control_dt)
+        if args.hz < control_hz or args.hz % control_hz:
+            raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {args.hz}")
+        iterations = default.solver_iterations if args.iterations is None else args.iterations
+        _check_positive("--iterations", iterations)
+        settings = SolverSettings(1.0 / args.hz, iterations, args.hz // control_hz)
+        r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True)
         result["solver"] = r
-        print(f"solver: {r['trials']} trials, agreement {100 * r['agreement']:.1f}% with the 4x finer step "
-              f"({r['successes']} vs {r['reference_successes']} successes)")
+        print(f"solver ({args.hz} Hz, {iterations} iterations): {r['trials']} trials, agreement "
+              f"{100 * r['agreement']:.1f}% with the 4x finer step ({r['successes']} vs {r['reference_successes']} "
+              f"successes; {r['seconds']:.0f} s vs {r['reference_seconds']:.0f} s)")
     if "memory" in what:
         r = validation.reset_memory(resets=args.resets)
         result["memory"] = r

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import gc
 import itertools
+import time
 
 import numpy as np
 
@@ -39,26 +40,30 @@ def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, tr
 
     Returns:
         ``{"settings", "reference", "trials", "agreement", "successes", "reference_successes",
-        "disagreements": [...]}``; agreement is the fraction of trials with the same success flag.
+        "seconds", "reference_seconds", "disagreements": [...]}``; agreement is the fraction of
+        trials with the same success flag, seconds the wall time of each run.
     """
     from scoop_gym.trials import run_trials
 
     settings = settings or SolverSettings()
     reference = settings.refined(factor)
-    results = {}
+    results, seconds = {}, {}
     for name, solver in (("settings", settings), ("reference", reference)):
+        start = time.perf_counter()
         outcomes = []
         for hand, scoops in AGREEMENT_CONDITIONS.items():
             outcomes += run_trials(hand, scoops, AGREEMENT_OBJECTS, trials=trials, seed=0,
                                    wall_angles=list(wall_angles), workers=workers, progress=progress,
                                    solver=solver)
         results[name] = outcomes
+        seconds[name] = time.perf_counter() - start
     pairs = list(zip(results["settings"], results["reference"], strict=True))
     same = [a.success == b.success for a, b in pairs]
     return {
         "settings": settings.__dict__, "reference": reference.__dict__, "trials": len(pairs),
         "agreement": float(np.mean(same)),
         "successes": sum(a.success for a, _ in pairs), "reference_successes": sum(b.success for _, b in pairs),
+        "seconds": seconds["settings"], "reference_seconds": seconds["reference"],
         "disagreements": [{"hand": a.hand, "scoop": a.scoop, "object": a.object, "seed": a.seed,
                            "wall_angle": a.wall_angle, "success": a.success, "reference_success": b.success}
                           for a, b in pairs if a.success != b.success],
