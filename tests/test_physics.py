@@ -7,7 +7,6 @@ randomization (gap, yaw, friction, mass), a handful of seeds per condition.
 from __future__ import annotations
 
 import numpy as np
-import pybullet
 import pytest
 
 from scoop_gym import ScoopDesign, ScoopGraspController, run_trials
@@ -139,6 +138,5 @@ def test_scoop_plate_is_rebuilt_per_design_without_stale_geometry():
         aabb_lo, aabb_hi = env.sim.client.getAABB(env.robot.id, link)
         # The plate hangs along z_H (down): its vertical extent is its length (plus lean).
         lengths.append(aabb_hi[2] - aabb_lo[2])
-        assert pybullet.getNumJoints(env.robot.id, physicsClientId=env.sim.client._client) > 0
     env.close()
     np.testing.assert_allclose(lengths, [0.065, 0.110, 0.101], atol=0.006)

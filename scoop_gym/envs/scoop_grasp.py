@@ -182,7 +182,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.robot = self._place_hand(self.layout)
         # Let the object settle and the hand hang still.
         self.sim.step(int(round(SETTLE_TIME / self.sim.settings.time_step)))
-        self._read_contacts()
+        self._read_state()
         pos, orn = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
         self.task.reset(self.layout.to_wall(np.asarray(pos)),
                         np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2])
@@ -281,7 +281,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         hand_w = np.array([hand_x, obj_w[1], layout.object_height + START_CLEARANCE + lowest])
         return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
 
-    def _read_contacts(self) -> None:
+    def _read_state(self) -> None:
         """Query the hand's and the object's contacts (and the hand's state) once per control step.
 
         Sets ``self._hand_contacts`` (raw PyBullet tuples, for the F/T reading),
@@ -317,7 +317,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     def _evaluate(self) -> Evaluation:
         robot = self.robot
         pb = self.sim.client
-        self._read_contacts()
+        self._read_state()
         hand_pos = self._hand_position
         obj_id = self.sim.body("object")
         pos, orn = pb.getBasePositionAndOrientation(obj_id)
