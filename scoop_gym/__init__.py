@@ -18,6 +18,7 @@ __version__ = "0.1.0"
 # episodes themselves (max_episode_steps kwarg), so no TimeLimit wrapper is registered.
 _ENVS = {
     "ScoopGrasp-v0": "scoop_gym.envs.scoop_grasp:ScoopGraspEnv",
+    "ScoopDesign-v0": "scoop_gym.envs.scoop_design:ScoopDesignEnv",
 }
 ENV_IDS: tuple[str, ...] = tuple(_ENVS)
 

@@ -3,10 +3,12 @@
 Subcommands (``scoop-gym <command> --help`` lists each one's options):
 
 * ``evaluate`` — scripted scoop grasp trials per (scoop, object), success rates to JSON.
+* ``design`` — a designed scoop per object–wall pair (GA on GII), resumable.
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
 * ``validate`` — simulator checks: outcome agreement with a finer physics step, memory over resets.
+* ``cluster`` — GMM + BIC over a design run's feasible designs: the scoop catalog, STLs, figures.
 
 Bad names and values exit with status 2 and one line ``scoop-gym: error: ...`` on stderr.
 """
@@ -150,6 +152,60 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     atomic_write_json(out, rows)
     print(format_table(rows))
     print(f"\n{len(outcomes)} trials -> {out} (trial log: {log})")
+    return 0
+
+
+# -- design -----------------------------------------------------------------------------------------
+def _add_design(sub) -> None:
+    p = sub.add_parser("design", help="optimize a scoop per object-wall pair (genetic algorithm on GII)",
+                       description="For every object of OBJECTS and ORIENTATIONS random wall directions, "
+                                   "optimize the design x = [dx, dy, l, w, gamma_s, gamma_h] and append one "
+                                   "JSON row per pair to OUT/designs.jsonl. Re-running the same command "
+                                   "resumes; OUT/run.json keeps the settings.")
+    p.add_argument("--hand", required=True, help="ssg or softhand")
+    p.add_argument("--objects", default="design",
+                   help="built-in set name, object names as a comma list, or a YAML path (default: design)")
+    p.add_argument("--orientations", type=int, default=6, help="wall directions per object (default: 6)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the wall directions and optimizers (default: 0)")
+    p.add_argument("--optimizer", default="ga", help="ga, random or cmaes (default: ga)")
+    p.add_argument("--objective", default="gii",
+                   help="gii (quasi-static: quality + 1/(1 + misalignment)) or rollout (success rate of "
+                        "dynamic trials; slow) (default: gii)")
+    p.add_argument("--quality", default="gii", help="quasi-static index: gii, min_singular_value, ferrari_canny")
+    p.add_argument("--population", type=int, default=100, help="GA population / random-search batch (default: 100)")
+    p.add_argument("--budget", type=int, default=1000,
+                   help="objective evaluations for random search and CMA-ES (default: 1000)")
+    p.add_argument("--rollout-trials", type=int, default=3, help="trials per design with --objective rollout")
+    p.add_argument("--limit", type=int, default=None, help="design only the first N pairs")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--out", required=True, help="run folder")
+    p.set_defaults(func=cmd_design)
+
+
+def cmd_design(args: argparse.Namespace) -> int:
+    import statistics
+
+    from scoop_gym.agents.design.runner import DesignSettings, run_design
+    from scoop_gym.design import check_hand
+    from scoop_gym.objects import resolve_objects
+    from scoop_gym.trials import default_workers
+
+    hand = check_hand(args.hand)
+    for name in ("--orientations", "--population", "--budget", "--rollout-trials", "--workers", "--limit"):
+        _check_positive(name, getattr(args, name[2:].replace("-", "_")))
+    settings = DesignSettings(hand=hand, optimizer=args.optimizer, objective=args.objective, quality=args.quality,
+                              seed=args.seed, orientations=args.orientations, budget=args.budget,
+                              population=args.population, rollout_trials=args.rollout_trials)
+    objects = resolve_objects(args.objects)
+    workers = args.workers or default_workers()
+    rows = run_design(settings, objects, args.out, workers=workers, progress=True, limit=args.limit)
+    feasible = [r for r in rows if r["feasible"]]
+    print(f"{len(rows)} pairs -> {Path(args.out) / 'designs.jsonl'}; {len(feasible)} feasible")
+    if rows:
+        print(f"median objective {statistics.median(r['objective'] for r in rows):.3f}, "
+              f"median GII {statistics.median(r['gii'] for r in rows):.3f}, "
+              f"median generations {statistics.median(r['generations'] for r in rows):g}, "
+              f"median {statistics.median(r['seconds'] for r in rows):.2f} s per pair")
     return 0
 
 
@@ -377,8 +433,46 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 # -- entry point ------------------------------------------------------------------------------------
 # Each subcommand registers its parser here; add new ones to this list.
-SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_demo, _add_export_stl, _add_bench,
-                                                  _add_validate)
+SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_design, _add_demo, _add_export_stl,
+                                                  _add_bench, _add_validate)
+
+
+# -- cluster ----------------------------------------------------------------------------------------
+def _add_cluster(sub) -> None:
+    p = sub.add_parser("cluster", help="cluster a design run into a printable scoop catalog (GMM + BIC)",
+                       description="Fit Gaussian mixtures (K = 1..KMAX, EM initialized by k-means) to the "
+                                   "feasible designs of RUN/designs.jsonl, pick K by BIC, and write the "
+                                   "cluster means as scoops: catalog.json, one STL per scoop, bic.png, "
+                                   "clusters.png and clusters.md in OUT (SPEC §2).")
+    p.add_argument("run", metavar="RUN", help="design run folder holding designs.jsonl")
+    p.add_argument("--out", default=None, help="output folder (default: RUN/catalog)")
+    p.add_argument("--kmax", type=int, default=8, help="largest number of clusters tried (default: 8)")
+    p.add_argument("--k", type=int, default=None, help="force this many clusters instead of the BIC minimum")
+    p.add_argument("--seed", type=int, default=0, help="random_state of every GMM fit (default: 0)")
+    p.add_argument("--covariance", default="full", choices=("full", "diag", "tied", "spherical"),
+                   help="GMM covariance structure (default: full)")
+    p.add_argument("--prefix", default=None,
+                   help="scoop names are PREFIX1, PREFIX2, ... by weight (default: 'HAND-', e.g. ssg-1)")
+    p.set_defaults(func=cmd_cluster)
+
+
+def cmd_cluster(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.cluster import run_cluster
+
+    _check_positive("--kmax", args.kmax)
+    _check_positive("--k", args.k)
+    run = run_cluster(args.run, out=args.out, kmax=args.kmax, seed=args.seed, covariance_type=args.covariance,
+                      k=args.k, prefix=args.prefix)
+    res, rows = run.result, run.rows
+    how = f"forced; BIC minimum K = {res.k_bic}" if args.k is not None else f"by BIC over K = 1..{len(res.ks)}"
+    print(f"{run.hand}: K = {res.k} ({how}) from {res.n} feasible designs "
+          f"({rows.n_infeasible} infeasible dropped, {rows.n_skipped} unreadable line(s) skipped)")
+    print(run.table)
+    for name, fields in run.clipped.items():
+        print(f"note: the mean of {name} was clipped into the design bounds in {', '.join(fields)}")
+    print(f"\ncatalog -> {run.files['catalog']} (use as --scoops {run.files['catalog']})")
+    print(f"STLs, bic.png, clusters.png, clusters.md -> {run.out}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -391,6 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in SUBCOMMANDS:
         add(sub)
+    _add_cluster(sub)
     return parser
 
 

@@ -52,13 +52,16 @@ class TrialSpec:
     gap: float | None
     randomize: bool = True
     solver: object = None
+    object_yaw: float | None = None  # None: the object faces the wall (ScoopGraspEnv's object_yaw)
 
     def key(self) -> str:
         """Identifies the trial in a resumable log: everything its outcome depends on."""
         design = None if self.scoop is None else self.scoop.to_dict()
-        text = json.dumps([self.hand, self.scoop_name, design, self.obj.to_dict(), self.seed, self.wall_angle,
-                           self.gap, self.randomize, None if self.solver is None else vars(self.solver)],
-                          sort_keys=True)
+        fields = [self.hand, self.scoop_name, design, self.obj.to_dict(), self.seed, self.wall_angle,
+                  self.gap, self.randomize, None if self.solver is None else vars(self.solver)]
+        if self.object_yaw is not None:  # appended only when set: keys of older logs stay valid
+            fields.append(self.object_yaw)
+        text = json.dumps(fields, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
@@ -83,7 +86,8 @@ def run_one(spec: TrialSpec) -> TrialOutcome:
 
     env = _env_for(spec.hand, spec.solver, spec.randomize)
     obs, info = env.reset(seed=spec.seed, options={"scoop": spec.scoop, "object": spec.obj,
-                                                   "wall_angle": spec.wall_angle, "gap": spec.gap})
+                                                   "wall_angle": spec.wall_angle, "gap": spec.gap,
+                                                   "object_yaw": spec.object_yaw})
     controller = ScoopGraspController(env.control_dt)
     steps = 0
     while True:
@@ -93,6 +97,20 @@ def run_one(spec: TrialSpec) -> TrialOutcome:
             break
     return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
                         float(info["gap"]), bool(info["is_success"]), info["failure_reason"], steps, info["phase"])
+
+
+def pair_success_rate(hand: str, design: ScoopDesign | None, obj: ObjectSpec, wall_angle: float,
+                      trials: int = 3, seed: int = 0) -> float:
+    """Success rate of ``trials`` scripted trials (seeds ``seed + k``) on an object–wall pair, in this process.
+
+    The pair is replayed as the design run defines it: object yaw 0, wall at ``wall_angle``
+    (rad) in the object's frame, the env's usual randomization.
+    """
+    if trials < 1:
+        raise ValueError(f"trials must be >= 1, got {trials}")
+    wins = sum(run_one(TrialSpec(hand, "candidate", design, obj, seed + k, float(wall_angle), None,
+                                 object_yaw=0.0)).success for k in range(trials))
+    return wins / trials
 
 
 def default_workers() -> int:
@@ -143,7 +161,8 @@ def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: 
 
 def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall_angles=None,
                gap: float | None = None, workers: int | None = 1, progress: bool = False,
-               randomize: bool = True, solver=None, log: str | os.PathLike | None = None) -> list[TrialOutcome]:
+               randomize: bool = True, solver=None, log: str | os.PathLike | None = None,
+               object_yaw: float | None = None) -> list[TrialOutcome]:
     """Run ``trials`` scripted scoop grasps per (scoop, object[, wall angle]).
 
     Args:
@@ -163,6 +182,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
         log: a JSONL file of finished trials. Each trial is appended (and synced) as it ends;
             trials already in the file are not run again, so a killed run resumes where it
             stopped without losing or repeating a trial.
+        object_yaw: the object's world yaw, rad (None: it faces the wall); see ``ScoopGraspEnv``.
 
     Returns:
         One :class:`TrialOutcome` per trial, ordered by scoop, object, angle, trial.
@@ -183,7 +203,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     for a in angle_list:
         if a is not None and not math.isfinite(a):
             raise ValueError(f"wall angles must be finite, got {a}")
-    specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver)
+    specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver, object_yaw)
              for name, design in scoop_list for obj in object_list for angle in angle_list
              for k in range(trials)]
     if log is None:

@@ -109,8 +109,12 @@ def test_same_seed_same_rollouts(env_id):
             env.close()
     _assert_identical(records[0], records[1], "episodes")
     first, second = records[0]
-    assert len(first) > 2, "the episode ended at once"
-    assert not np.array_equal(first[0][0], first[-1][0]), "the observation never changed"
+    if env_id == GRASP_ID:
+        assert len(first) > 2, "the episode ended at once"
+        assert not np.array_equal(first[0][0], first[-1][0]), "the observation never changed"
+    else:  # one-step episodes: the two episodes' scenes differ
+        assert len(first) == len(second) == 2
+        assert not np.array_equal(first[0][0], second[0][0]), "reset() drew the same scene twice"
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)

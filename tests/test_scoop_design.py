@@ -180,7 +180,7 @@ def test_sample_within_bounds_and_seeded():
 # ---------------------------------------------------------------------------------------------- alignment
 def test_design_alignment_half_turn_symmetry_and_range():
     assert design_alignment(0.0, 0.0, 0.0) == 0.0
-    assert design_alignment(0.3, 0.1, 0.4) == pytest.approx(0.0, abs=1e-12)
+    assert design_alignment(0.5, 0.1, 0.4) == pytest.approx(0.0, abs=1e-12)  # gamma_h = gamma_c + gamma_s
     assert design_alignment(math.pi, 0.0, 0.0) == pytest.approx(0.0, abs=1e-12)  # half turn: same plate
     assert design_alignment(0.0, 0.0, math.pi / 2) == pytest.approx(math.pi / 2)  # worst: perpendicular
     assert design_alignment(0.0, 0.2, 0.0) == pytest.approx(0.2)

@@ -295,17 +295,20 @@ def _as_vector(v: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
 
 
 def design_alignment(gamma_h: float, gamma_s: float, gamma_c: float) -> float:
-    """Misalignment ``Δγ = |γh + γs − γc|`` between the scoop plate and the wall, rad, in ``[0, π/2]``.
+    """Misalignment ``Δγ`` between the scoop plate and the wall, rad, in ``[0, π/2]``.
 
-    The difference is wrapped modulo π (a plate is symmetric under a half turn about its normal axis, SPEC
-    §2), then folded so that ``Δγ`` and ``π − Δγ`` count the same. Arrays broadcast; scalars return a float.
+    SPEC §2 writes ``Δγ = |γh + γs − γc|`` with every angle about the upward vertical. Here γs turns the
+    plate about ``z_s = z_H``, which points *down* in a top grasp, so in the world the plate normal is at
+    ``γh − γs`` and ``Δγ = |γh − γs − γc|`` (the env yaws the hand by ``γc + γs`` for that reason). The
+    difference is wrapped modulo π (a plate is symmetric under a half turn about its normal axis), then
+    folded so that ``Δγ`` and ``π − Δγ`` count the same. Arrays broadcast; scalars return a float.
 
     Args:
         gamma_h: Hand rotation about the object's vertical z axis, rad.
-        gamma_s: Scoop rotation about ``z_s``, rad.
+        gamma_s: Scoop rotation about ``z_s`` (``z_H``, down), rad.
         gamma_c: Wall orientation about the object's z axis, rad.
     """
-    d = np.mod(np.asarray(gamma_h, dtype=np.float64) + gamma_s - gamma_c, math.pi)
+    d = np.mod(np.asarray(gamma_h, dtype=np.float64) - gamma_s - gamma_c, math.pi)
     d = np.minimum(d, math.pi - d)
     return float(d) if np.ndim(d) == 0 else d
 

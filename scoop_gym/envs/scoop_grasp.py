@@ -87,8 +87,12 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     - ``obs_mode``: ``"state"``.
     - ``solver``: :class:`scoop_gym.sim.bullet.SolverSettings` (time step, iterations, substeps).
     - ``max_episode_steps``: control steps before truncation.
+    - ``object_yaw``: the object's yaw in the world, rad, or None (default) for an object that
+      faces the wall (yaw = γc, or γc + π at random). With a yaw, the wall stands at
+      ``wall_angle − object_yaw`` in the object's own frame: the object–wall pairs of the
+      design set (``scoop-gym design``) are replayed with ``object_yaw=0``.
 
-    ``reset(options={"scoop": ..., "object": ..., "wall_angle": ..., "gap": ...})`` changes any
+    ``reset(options={"scoop": ..., "object": ..., "wall_angle": ..., "gap": ..., "object_yaw": ...})`` changes any
     of these for that episode and the following ones without rebuilding the env.
 
     ## Version History
@@ -100,9 +104,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     def __init__(self, hand: str = "ssg", scoop: Any = "original", object: Any = "cracker_box",
                  wall_angle: float | None = None, gap: float | None = None, randomize: bool = True,
                  render_mode: str | None = None, obs_mode: str = "state", solver: SolverSettings | None = None,
-                 max_episode_steps: int = 160, criteria: SuccessCriteria | None = None):
+                 max_episode_steps: int = 160, criteria: SuccessCriteria | None = None,
+                 object_yaw: float | None = None):
         EzPickle.__init__(self, hand, scoop, object, wall_angle, gap, randomize, render_mode, obs_mode, solver,
-                          max_episode_steps, criteria)
+                          max_episode_steps, criteria, object_yaw)
         self.hand_spec = get_hand(hand)
         self.hand_name = self.hand_spec.name
         if isinstance(scoop, str) and scoop.lower() == "original":
@@ -111,6 +116,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.objects: list[ObjectSpec] = resolve_objects(object)
         self.wall_angle = self._check_angle(wall_angle)
         self.gap = self._check_gap(gap)
+        self.object_yaw = self._check_angle(object_yaw)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
         if obs_mode != "state":
@@ -160,9 +166,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"scoop", "object", "wall_angle", "gap"}
+        unknown = set(options) - {"scoop", "object", "wall_angle", "gap", "object_yaw"}
         if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; use scoop, object, wall_angle, gap")
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; use scoop, object, wall_angle, gap, "
+                             "object_yaw")
         if "scoop" in options:
             self.scoop = resolve_scoop(self.hand_name, options["scoop"])
         if "object" in options:
@@ -171,6 +178,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             self.wall_angle = self._check_angle(options["wall_angle"])
         if "gap" in options:
             self.gap = self._check_gap(options["gap"])
+        if "object_yaw" in options:
+            self.object_yaw = self._check_angle(options["object_yaw"])
 
         rng = self.np_random
         self.object = self.objects[int(rng.integers(len(self.objects)))] if len(self.objects) > 1 \
@@ -178,7 +187,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         wall_angle = float(rng.uniform(0.0, 2 * math.pi)) if self.wall_angle is None else self.wall_angle
 
         self.sim.reset_world()
-        self.layout = build_scene(self.sim, self.object, wall_angle, self.gap, rng, self.randomization)
+        self.layout = build_scene(self.sim, self.object, wall_angle, self.gap, rng, self.randomization,
+                                  self.object_yaw)
         self.robot = self._place_hand(self.layout)
         # Let the object settle and the hand hang still.
         self.sim.step(int(round(SETTLE_TIME / self.sim.settings.time_step)))

@@ -95,7 +95,7 @@ def wall_rotation(wall_angle: float) -> np.ndarray:
 
 
 def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None, rng: np.random.Generator,
-                randomization: Randomization) -> SceneLayout:
+                randomization: Randomization, object_yaw: float | None = None) -> SceneLayout:
     """Create table, wall and object in ``sim``; names ``table``, ``wall``, ``object``.
 
     Args:
@@ -105,6 +105,9 @@ def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None,
         gap: object-to-wall distance, m, or None to draw it from ``randomization.gap``.
         rng: the env's generator; every random draw of the scene comes from it.
         randomization: the ranges.
+        object_yaw: the object's yaw in the world, rad (plus the randomized offset, never
+            flipped), so that the wall is at ``wall_angle − object_yaw`` in the object's own
+            frame: the object–wall pairs of the design set. None: the object faces the wall.
     """
     pb = sim.client
     r = randomization
@@ -123,7 +126,10 @@ def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None,
     sim.add("table", table)
 
     # The object's resting frame sits at the world origin, turned to face the wall.
-    yaw = wall_angle + yaw_offset + (math.pi if flipped else 0.0)
+    if object_yaw is None:
+        yaw = wall_angle + yaw_offset + (math.pi if flipped else 0.0)
+    else:
+        yaw = object_yaw + yaw_offset
     R = wall_rotation(wall_angle)
     u = R[:, 0]
     hull = obj.hull_points()

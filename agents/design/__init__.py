@@ -1,0 +1,1 @@
+"""Design agents: optimizers over the scoop design vector and the per-pair design runner."""

@@ -1,0 +1,210 @@
+"""The design run: one optimization per object–wall pair, in a process pool, resumable.
+
+``run_design`` draws the pairs (each object of a set × ``orientations`` random wall
+orientations γc ∈ [0, 2π) in the object's frame, SPEC §2), optimizes each pair's design and
+appends one JSON row per pair to ``OUT/designs.jsonl`` as it finishes (written whole,
+flushed and fsynced). Re-running the same command skips the pairs already in the file, so a
+killed run resumes with no pair lost or repeated; ``OUT/run.json`` records the settings and a
+resume with different settings is refused. Pair ``i`` is optimized with its own generator
+``SeedSequence([seed, i])``, so rows do not depend on the number of workers or the order in
+which pairs finish.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from scoop_gym.agents.design import optimizers
+from scoop_gym.agents.design.objectives import OBJECTIVES, QuasiStaticObjective, RolloutObjective
+
+from scoop_gym.atomic import atomic_write_json
+from scoop_gym.design.space import SPACE_DIM, from_unit_cube
+from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
+from scoop_gym.objects import ObjectSpec
+
+OPTIMIZERS = ("ga", "random", "cmaes")
+DESIGNS_FILE = "designs.jsonl"
+SETTINGS_FILE = "run.json"
+
+
+@dataclass(frozen=True)
+class DesignPair:
+    """One object–wall pair: the object in its resting frame and the wall direction γc (rad) in it."""
+
+    index: int
+    name: str
+    obj: ObjectSpec
+    wall_angle: float
+
+
+def make_pairs(objects: Sequence[ObjectSpec], orientations: int = 6, seed: int = 0) -> list[DesignPair]:
+    """Each object × ``orientations`` wall angles drawn uniformly in [0, 2π) (seeded by ``seed``).
+
+    Pair names are ``"<object>#<k>"``; angles depend only on the seed and the object's name.
+    """
+    if orientations < 1:
+        raise ValueError(f"orientations must be >= 1, got {orientations}")
+    pairs = []
+    for obj in objects:
+        digest = int.from_bytes(obj.name.encode(), "little") % (2**63)
+        rng = np.random.default_rng(np.random.SeedSequence([seed, digest]))
+        for k, angle in enumerate(rng.uniform(0.0, 2 * math.pi, orientations)):
+            pairs.append(DesignPair(len(pairs), f"{obj.name}#{k}", obj, float(angle)))
+    return pairs
+
+
+@dataclass(frozen=True)
+class DesignSettings:
+    """Everything a row depends on besides its pair (stored in ``run.json``)."""
+
+    hand: str
+    optimizer: str = "ga"
+    objective: str = "gii"
+    quality: str = "gii"
+    seed: int = 0
+    orientations: int = 6
+    budget: int = 1000  # objective evaluations for random search and CMA-ES
+    population: int = 100
+    rollout_trials: int = 3
+    gap: float = NOMINAL_GAP
+
+    def check(self) -> None:
+        if self.optimizer not in OPTIMIZERS:
+            raise ValueError(f"unknown optimizer {self.optimizer!r}; valid: {', '.join(OPTIMIZERS)}")
+        if self.objective not in OBJECTIVES:
+            raise ValueError(f"unknown objective {self.objective!r}; valid: {', '.join(OBJECTIVES)}")
+        for name in ("budget", "population", "rollout_trials", "orientations"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+
+
+def design_pair(settings: DesignSettings, pair: DesignPair) -> dict:
+    """Optimize one pair; the JSON row (SI units) that goes into ``designs.jsonl``."""
+    start = time.perf_counter()
+    rng = np.random.default_rng(np.random.SeedSequence([settings.seed, pair.index]))
+    if settings.objective == "gii":
+        objective: Callable = QuasiStaticObjective(settings.hand, pair.obj, pair.wall_angle, settings.gap,
+                                                   settings.quality)
+    else:
+        objective = RolloutObjective(settings.hand, pair.obj, pair.wall_angle, settings.rollout_trials,
+                                     seed=settings.seed)
+    if settings.optimizer == "ga":
+        result = optimizers.genetic_algorithm(objective, SPACE_DIM, rng, population=settings.population)
+    elif settings.optimizer == "random":
+        result = optimizers.random_search(objective, SPACE_DIM, rng, budget=settings.budget,
+                                          batch=settings.population)
+    else:
+        result = optimizers.cma_es(objective, SPACE_DIM, rng, budget=settings.budget)
+    seconds = time.perf_counter() - start
+    x = from_unit_cube(result.x)
+    # The quasi-static verdict of the winner, whatever objective chose it (for the fidelity study).
+    verdict = TopGraspEvaluator(settings.hand, pair.obj, pair.wall_angle, settings.gap,
+                                quality=settings.quality).evaluate(x)
+    dx, dy, length, width, gamma_s, gamma_h = (float(v) for v in x)
+    return {
+        "pair": pair.name, "index": pair.index, "object": pair.obj.name, "wall_angle": pair.wall_angle,
+        "hand": settings.hand, "dx": dx, "dy": dy, "length": length, "width": width, "gamma_s": gamma_s,
+        "gamma_h": gamma_h, "objective": float(result.score), "gii": verdict.quality, "alignment": verdict.alignment,
+        "feasible": bool(result.feasible), "reason": verdict.reason, "generations": int(result.generations),
+        "evaluations": int(result.evaluations), "seconds": seconds, "seed": settings.seed,
+        "optimizer": settings.optimizer, "objective_kind": settings.objective, "quality": settings.quality,
+    }
+
+
+def _design_task(args: tuple[DesignSettings, DesignPair]) -> dict:
+    return design_pair(*args)
+
+
+def read_designs(path: str | os.PathLike) -> list[dict]:
+    """Rows of a ``designs.jsonl`` (a line torn by a kill is skipped); one row per pair, first wins."""
+    rows: dict[str, dict] = {}
+    if not os.path.exists(path):
+        return []
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                row = json.loads(line)
+                rows.setdefault(row["pair"], row)
+            except (json.JSONDecodeError, KeyError, TypeError):
+                continue
+    return list(rows.values())
+
+
+def _check_settings(out: Path, settings: DesignSettings) -> None:
+    path = out / SETTINGS_FILE
+    mine = asdict(settings)
+    if path.exists():
+        theirs = json.loads(path.read_text(encoding="utf-8"))
+        stored = {k: theirs.get(k) for k in mine}
+        if stored != mine:
+            diff = {k: (stored[k], mine[k]) for k in mine if stored[k] != mine[k]}
+            raise ValueError(f"{out} holds a design run with other settings {diff} (stored, asked); "
+                             "use another --out or the same settings")
+    else:
+        atomic_write_json(path, mine)
+
+
+def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str | os.PathLike,
+               workers: int = 1, progress: bool = False, limit: int | None = None) -> list[dict]:
+    """Design every pair of ``objects`` × ``settings.orientations``; rows in pair order.
+
+    Args:
+        settings: hand, optimizer, objective, seed, ...
+        objects: the objects (e.g. ``resolve_objects("design")``).
+        out: the run folder (created); ``designs.jsonl`` and ``run.json`` go there.
+        workers: processes.
+        progress: show a progress bar.
+        limit: design only the first ``limit`` pairs (a partial run that a later call completes).
+    """
+    settings.check()
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    _check_settings(out, settings)
+    pairs = make_pairs(objects, settings.orientations, settings.seed)
+    if limit is not None:
+        pairs = pairs[:limit]
+    log = out / DESIGNS_FILE
+    done = {row["pair"] for row in read_designs(log)}
+    todo = [p for p in pairs if p.name not in done]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(pairs), initial=len(pairs) - len(todo), desc=f"{settings.hand} design", unit="pair")
+    try:
+        with open(log, "a+", encoding="utf-8") as fh:
+            if fh.tell() > 0:
+                fh.seek(fh.tell() - 1)
+                if fh.read(1) != "\n":
+                    fh.write("\n")  # end a line torn by a kill, so the next row starts clean
+
+            def append(row: dict) -> None:
+                fh.write(json.dumps(row) + "\n")
+                fh.flush()
+                os.fsync(fh.fileno())
+                if bar:
+                    bar.update()
+
+            if workers == 1 or len(todo) <= 1:
+                for p in todo:
+                    append(design_pair(settings, p))
+            else:
+                with ProcessPoolExecutor(max_workers=workers) as pool:
+                    futures = [pool.submit(_design_task, (settings, p)) for p in todo]
+                    for fut in as_completed(futures):
+                        append(fut.result())
+    finally:
+        if bar:
+            bar.close()
+    by_pair = {row["pair"]: row for row in read_designs(log)}
+    return [by_pair[p.name] for p in pairs if p.name in by_pair]

@@ -1,0 +1,149 @@
+"""Finger forward kinematics in the hand frame {H}, in numpy, for the quasi-static design evaluator.
+
+It mirrors :func:`scoop_gym.hands.base.build_hand`: a finger's first joint frame sits at
+``base`` with orientation ``base_rpy`` in {H}; every joint turns its link about ``axis``
+(link frame), and a phalanx of length ``l`` spans its link's z axis from 0 to ``l``, so the
+next joint sits at ``(0, 0, l)``. ``tests/test_design_evaluator.py`` checks it against
+PyBullet's own link poses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+
+from scoop_gym.hands.base import FingerSpec, HandSpec
+
+POINTS_PER_PHALANX = 4  # samples along a phalanx's centre line (its ends and two inside)
+
+
+def _axis_rotations(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rotation matrices (K, 3, 3) about the unit ``axis`` by ``angles`` (K,), rad (Rodrigues)."""
+    k = np.asarray(axis, dtype=float)
+    k = k / np.linalg.norm(k)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+@dataclass(frozen=True)
+class FingerChain:
+    """One finger's joints, ready for vectorized forward kinematics.
+
+    Attributes:
+        name: finger name.
+        base: first joint position in {H}, m.
+        base_rotation: first joint frame orientation in {H}, 3×3.
+        axes: joint axes in their link frames, (n, 3).
+        lengths: phalanx lengths, (n,), m (0 for a shapeless abduction link).
+        radii: half thickness of each phalanx (its pad depth), (n,), m.
+        closed: joint reference at full closure σ = 1, (n,), rad (0 for passive joints).
+    """
+
+    name: str
+    base: np.ndarray
+    base_rotation: np.ndarray
+    axes: np.ndarray
+    lengths: np.ndarray
+    radii: np.ndarray
+    closed: np.ndarray
+
+    @staticmethod
+    def from_spec(finger: FingerSpec) -> FingerChain:
+        R = np.asarray(pybullet.getMatrixFromQuaternion(pybullet.getQuaternionFromEuler(finger.base_rpy)))
+        return FingerChain(
+            name=finger.name,
+            base=np.asarray(finger.base, dtype=float),
+            base_rotation=R.reshape(3, 3),
+            axes=np.array([j.axis for j in finger.joints], dtype=float),
+            lengths=np.array([j.length for j in finger.joints], dtype=float),
+            radii=np.array([j.thickness / 2 for j in finger.joints], dtype=float),
+            closed=np.array([0.0 if j.passive else j.closed for j in finger.joints], dtype=float),
+        )
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.lengths)
+
+    def link_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Link frames for joint angles ``q`` (K, n), rad.
+
+        Returns:
+            ``(origins (K, n, 3), rotations (K, n, 3, 3))`` of every link frame in {H}.
+        """
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        n_k = len(q)
+        origins = np.empty((n_k, self.n_joints, 3))
+        rotations = np.empty((n_k, self.n_joints, 3, 3))
+        p = np.broadcast_to(self.base, (n_k, 3)).copy()
+        R = np.broadcast_to(self.base_rotation, (n_k, 3, 3)).copy()
+        for j in range(self.n_joints):
+            R = R @ _axis_rotations(self.axes[j], q[:, j])
+            origins[:, j] = p
+            rotations[:, j] = R
+            p = p + R[:, :, 2] * self.lengths[j]
+        return origins, rotations
+
+    def phalanx_points(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sample points on the phalanx centre lines for joint angles ``q`` (K, n).
+
+        Returns:
+            ``(points (K, m, 3) in {H}, m; link index (m,); radius (m,), m)``: shapeless links
+            contribute no points.
+        """
+        origins, rotations = self.link_frames(q)
+        links = [j for j in range(self.n_joints) if self.lengths[j] > 0]
+        fractions = np.linspace(0.0, 1.0, POINTS_PER_PHALANX)
+        pts = [origins[:, j, None, :] + fractions[None, :, None] * self.lengths[j] * rotations[:, j, None, :, 2]
+               for j in links]
+        points = np.concatenate(pts, axis=1)
+        link_index = np.repeat(links, POINTS_PER_PHALANX)
+        return points, link_index, self.radii[link_index]
+
+
+@dataclass(frozen=True)
+class ClosureTable:
+    """A finger's phalanx points along its closure path, precomputed for a grid of σ.
+
+    ``stages[f]`` describes the finger with joints ``[0, f)`` stopped (by a contact) and the
+    others still closing as ``σ · closed``: the points and link frames of links ``≥ f``, in
+    the frame of link ``f − 1`` (in {H} for ``f = 0``), for every σ of the grid. They do not
+    depend on where the stopped joints stopped, so a kinematic closure needs only matrix
+    products at run time.
+
+    Attributes:
+        sigma: the grid, (K,).
+        stages: per ``f``, ``(points (K, m, 3), link (m,), radius (m,), origins (K, n − f, 3),
+            rotations (K, n − f, 3, 3))``.
+    """
+
+    sigma: np.ndarray
+    stages: tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], ...]
+
+    @staticmethod
+    def build(chain: FingerChain, sigma: np.ndarray) -> ClosureTable:
+        q = sigma[:, None] * chain.closed
+        origins, rotations = chain.link_frames(q)
+        points, link, radius = chain.phalanx_points(q)
+        stages = []
+        for f in range(chain.n_joints):
+            if f == 0:
+                o0, R0 = np.zeros((len(sigma), 3)), np.broadcast_to(np.eye(3), (len(sigma), 3, 3))
+            else:
+                # The frame at the end of link f - 1, where joint f sits.
+                o0 = origins[:, f - 1] + rotations[:, f - 1, :, 2] * chain.lengths[f - 1]
+                R0 = rotations[:, f - 1]
+            Rt = np.swapaxes(R0, 1, 2)
+            moving = link >= f
+            rel_points = np.einsum("kij,kmj->kmi", Rt, points[:, moving] - o0[:, None])
+            rel_origins = np.einsum("kij,kmj->kmi", Rt, origins[:, f:] - o0[:, None])
+            rel_rotations = np.einsum("kij,kmjl->kmil", Rt, rotations[:, f:])
+            stages.append((rel_points, link[moving], radius[moving], rel_origins, rel_rotations))
+        return ClosureTable(np.asarray(sigma, dtype=float), tuple(stages))
+
+
+def finger_chains(spec: HandSpec) -> tuple[FingerChain, ...]:
+    """The hand's fingers as kinematic chains, in spec order."""
+    return tuple(FingerChain.from_spec(f) for f in spec.fingers)
