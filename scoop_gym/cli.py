@@ -4,6 +4,7 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 
 * ``evaluate`` — scripted scoop grasp trials per (scoop, object), success rates to JSON.
 * ``design`` — a designed scoop per object–wall pair (GA on GII), resumable.
+* ``fidelity`` — rank correlation of the quasi-static objective with dynamic success.
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
@@ -173,8 +174,13 @@ def _add_design(sub) -> None:
                         "dynamic trials; slow) (default: gii)")
     p.add_argument("--quality", default="gii", help="quasi-static index: gii, min_singular_value, ferrari_canny")
     p.add_argument("--population", type=int, default=100, help="GA population / random-search batch (default: 100)")
-    p.add_argument("--budget", type=int, default=1000,
-                   help="objective evaluations for random search and CMA-ES (default: 1000)")
+    p.add_argument("--budget", type=int, default=1600,
+                   help="objective evaluations for random search and CMA-ES (default: 1600)")
+    p.add_argument("--budget-match", default=None, metavar="GA_RUN",
+                   help="random/cmaes: give each pair the evaluations the GA run in GA_RUN spent on it")
+    p.add_argument("--stall-generations", type=int, default=3,
+                   help="GA: stop when the best gained < --tolerance over this many generations (default: 3)")
+    p.add_argument("--tolerance", type=float, default=1e-3, help="GA stall tolerance (default: 0.001)")
     p.add_argument("--rollout-trials", type=int, default=3, help="trials per design with --objective rollout")
     p.add_argument("--limit", type=int, default=None, help="design only the first N pairs")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
@@ -191,11 +197,14 @@ def cmd_design(args: argparse.Namespace) -> int:
     from scoop_gym.trials import default_workers
 
     hand = check_hand(args.hand)
-    for name in ("--orientations", "--population", "--budget", "--rollout-trials", "--workers", "--limit"):
+    for name in ("--orientations", "--population", "--budget", "--rollout-trials", "--workers", "--limit",
+                 "--stall-generations"):
         _check_positive(name, getattr(args, name[2:].replace("-", "_")))
     settings = DesignSettings(hand=hand, optimizer=args.optimizer, objective=args.objective, quality=args.quality,
                               seed=args.seed, orientations=args.orientations, budget=args.budget,
-                              population=args.population, rollout_trials=args.rollout_trials)
+                              population=args.population, rollout_trials=args.rollout_trials,
+                              budget_match=args.budget_match, stall_generations=args.stall_generations,
+                              tolerance=args.tolerance)
     objects = resolve_objects(args.objects)
     workers = args.workers or default_workers()
     rows = run_design(settings, objects, args.out, workers=workers, progress=True, limit=args.limit)
@@ -206,6 +215,38 @@ def cmd_design(args: argparse.Namespace) -> int:
               f"median GII {statistics.median(r['gii'] for r in rows):.3f}, "
               f"median generations {statistics.median(r['generations'] for r in rows):g}, "
               f"median {statistics.median(r['seconds'] for r in rows):.2f} s per pair")
+    return 0
+
+
+# -- fidelity ---------------------------------------------------------------------------------------
+def _add_fidelity(sub) -> None:
+    p = sub.add_parser("fidelity", help="measure how well the quasi-static objective predicts dynamic success",
+                       description="For PAIRS pairs of a design run, score the run's design, every catalog "
+                                   "scoop and RANDOM random designs quasi-statically and by TRIALS dynamic "
+                                   "trials; write rank correlations to OUT/fidelity.{json,md,png}. Resumes.")
+    p.add_argument("run", metavar="RUN", help="design run folder holding designs.jsonl")
+    p.add_argument("--pairs", type=int, default=50, help="pairs sampled evenly from the run (default: 50)")
+    p.add_argument("--random", type=int, default=2, help="random designs per pair (default: 2)")
+    p.add_argument("--trials", type=int, default=5, help="dynamic trials per combination (default: 5)")
+    p.add_argument("--seed", type=int, default=0, help="seed of trial 0 and the random designs (default: 0)")
+    p.add_argument("--objects", default="design", help="where the run's objects are found (default: design)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--out", default=None, help="output folder (default: RUN/fidelity)")
+    p.set_defaults(func=cmd_fidelity)
+
+
+def cmd_fidelity(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.design.fidelity import report, run_fidelity
+    from scoop_gym.trials import default_workers
+
+    for name in ("--pairs", "--trials", "--workers"):
+        _check_positive(name, getattr(args, name[2:]))
+    if args.random < 0:
+        raise ValueError(f"--random must be >= 0, got {args.random}")
+    summary = run_fidelity(args.run, pairs=args.pairs, random_designs=args.random, trials=args.trials,
+                           seed=args.seed, workers=args.workers or default_workers(), progress=True,
+                           out=args.out, objects=args.objects)
+    print(report(summary))
     return 0
 
 
@@ -366,6 +407,9 @@ def _add_bench(sub) -> None:
     p = sub.add_parser("bench", help="measure trial throughput, env overhead and pool scaling",
                        description="Benchmarks of SPEC §6 on this machine (medians of repeats).")
     p.add_argument("--quick", action="store_true", help="fewer trials and repeats (about a minute)")
+    p.add_argument("--what", default="trials,design",
+                   help="comma list: trials (dynamic trials, env overhead, pool) and/or design (quasi-static "
+                        "evaluator, GA per pair, design pool) (default: both)")
     p.add_argument("--out", default=None, help="also write the figures to this JSON file")
     p.set_defaults(func=cmd_bench)
 
@@ -373,7 +417,17 @@ def _add_bench(sub) -> None:
 def cmd_bench(args: argparse.Namespace) -> int:
     from scoop_gym import bench
 
-    result = bench.run(quick=args.quick)
+    what = [w.strip() for w in args.what.split(",") if w.strip()]
+    unknown = sorted(set(what) - {"trials", "design"})
+    if unknown or not what:
+        raise ValueError(f"--what: expected trials and/or design, got {args.what!r}")
+    result: dict = {"machine": bench.machine_info()}
+    if "trials" in what:
+        result.update(bench.run(quick=args.quick))
+    if "design" in what:
+        from scoop_gym.agents.design import bench as design_bench
+
+        result["design"] = design_bench.run(quick=args.quick, cores=result["machine"]["cores"])
     if args.out:
         atomic_write_json(args.out, result)
         print(f"-> {args.out}")
@@ -431,12 +485,6 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
-# -- entry point ------------------------------------------------------------------------------------
-# Each subcommand registers its parser here; add new ones to this list.
-SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_design, _add_demo, _add_export_stl,
-                                                  _add_bench, _add_validate)
-
-
 # -- cluster ----------------------------------------------------------------------------------------
 def _add_cluster(sub) -> None:
     p = sub.add_parser("cluster", help="cluster a design run into a printable scoop catalog (GMM + BIC)",
@@ -453,26 +501,39 @@ def _add_cluster(sub) -> None:
                    help="GMM covariance structure (default: full)")
     p.add_argument("--prefix", default=None,
                    help="scoop names are PREFIX1, PREFIX2, ... by weight (default: 'HAND-', e.g. ssg-1)")
+    p.add_argument("--exclude", default=None, metavar="OBJECTS",
+                   help="leave out the designs of these objects (a set name, comma list or YAML): held out "
+                        "to evaluate the catalog on objects it never saw")
     p.set_defaults(func=cmd_cluster)
 
 
 def cmd_cluster(args: argparse.Namespace) -> int:
     from scoop_gym.agents.cluster import run_cluster
+    from scoop_gym.objects import resolve_objects
 
     _check_positive("--kmax", args.kmax)
     _check_positive("--k", args.k)
+    exclude = () if args.exclude is None else [o.name for o in resolve_objects(args.exclude)]
     run = run_cluster(args.run, out=args.out, kmax=args.kmax, seed=args.seed, covariance_type=args.covariance,
-                      k=args.k, prefix=args.prefix)
+                      k=args.k, prefix=args.prefix, exclude=exclude)
     res, rows = run.result, run.rows
-    how = f"forced; BIC minimum K = {res.k_bic}" if args.k is not None else f"by BIC over K = 1..{len(res.ks)}"
-    print(f"{run.hand}: K = {res.k} ({how}) from {res.n} feasible designs "
-          f"({rows.n_infeasible} infeasible dropped, {rows.n_skipped} unreadable line(s) skipped)")
+    dup = f", {rows.n_duplicates} repeated pair(s) dropped" if rows.n_duplicates else ""
+    dup += f", {rows.n_excluded} row(s) of excluded objects left out" if rows.n_excluded else ""
+    print(f"{run.hand}: {res.describe_k()}; {res.n} feasible designs ({rows.n_infeasible} infeasible dropped, "
+          f"{rows.n_skipped} unreadable line(s) skipped{dup})")
     print(run.table)
     for name, fields in run.clipped.items():
         print(f"note: the mean of {name} was clipped into the design bounds in {', '.join(fields)}")
     print(f"\ncatalog -> {run.files['catalog']} (use as --scoops {run.files['catalog']})")
     print(f"STLs, bic.png, clusters.png, clusters.md -> {run.out}")
     return 0
+
+
+# -- entry point ------------------------------------------------------------------------------------
+# Each subcommand registers its parser here; add new ones to this list.
+SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_design, _add_cluster,
+                                                  _add_fidelity, _add_demo, _add_export_stl, _add_bench,
+                                                  _add_validate)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -485,7 +546,6 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in SUBCOMMANDS:
         add(sub)
-    _add_cluster(sub)
     return parser
 
 

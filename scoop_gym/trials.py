@@ -208,6 +208,16 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
              for k in range(trials)]
     if log is None:
         return run_specs(specs, workers=workers, progress=progress, desc=f"{hand} trials")
+    return run_logged(specs, log, workers=workers, progress=progress, desc=f"{hand} trials")
+
+
+def run_logged(specs: Sequence[TrialSpec], log: str | os.PathLike, workers: int | None = 1,
+               progress: bool = False, desc: str = "trials") -> list[TrialOutcome]:
+    """``run_specs`` with a resumable JSONL log: trials already in ``log`` are not run again.
+
+    Each finished trial is appended (flushed and fsynced) as it ends, so a killed run resumes
+    where it stopped without losing or repeating a trial. Returns outcomes in ``specs`` order.
+    """
     done = read_log(log)
     todo = [s for s in specs if s.key() not in done]
     with open(log, "a+", encoding="utf-8") as fh:
@@ -222,7 +232,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
             os.fsync(fh.fileno())
             done[spec.key()] = outcome
 
-        run_specs(todo, workers=workers, progress=progress, desc=f"{hand} trials", on_result=append)
+        run_specs(todo, workers=workers, progress=progress, desc=desc, on_result=append)
     return [done[s.key()] for s in specs]
 
 

@@ -67,8 +67,13 @@ def test_unknown_scoop_exits_2_with_one_line(tmp_path):
         ["export-stl", "--scoop", "none"],
         ["export-stl", "--scoop", "2B", "--hand", "ssg"],
         ["demo", "--hand", "ssg", "--scoop", "2B"],
+        ["design", "--hand", "ssg", "--objects", "tea_box", "--optimizer", "anneal"],
+        ["design", "--hand", "ssg", "--objects", "tea_box", "--population", "0"],
+        ["design", "--hand", "ssg", "--objects", "tea_box", "--quality", "volume"],
+        ["fidelity", "no/such/run"],
     ],
-    ids=["hand", "object", "yaml", "trials", "angles", "gap", "stl-scoop", "stl-none", "stl-hand", "demo"],
+    ids=["hand", "object", "yaml", "trials", "angles", "gap", "stl-scoop", "stl-none", "stl-hand", "demo",
+         "design-optimizer", "design-population", "design-quality", "fidelity-run"],
 )
 def test_bad_input_exits_2(args, tmp_path, capsys):
     assert main([*args, "--out", str(tmp_path / "out")]) == 2

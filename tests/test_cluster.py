@@ -52,6 +52,7 @@ def _write_run(path, X, hand="ssg", infeasible=None, torn=False, run_json=None):
         rows = [rows[i] for i in np.random.default_rng(0).permutation(len(rows))]
     text = "".join(json.dumps(r) + "\n" for r in rows)
     if torn:
+        text += json.dumps(rows[0]) + "\n"  # the same pair twice: the first row counts
         text += json.dumps(_row(X[0], 999, hand))[:37]  # a kill mid-write leaves half a line
     (path / "designs.jsonl").write_text(text)
     if run_json is not None:
@@ -94,6 +95,17 @@ def test_forced_k_and_constant_column():
         cluster_designs(X, kmax=0)
 
 
+def test_few_designs_cap_k_at_the_parameter_count():
+    # 10 designs cannot pin down even two full-covariance 5-D Gaussians (21 free parameters each): without the
+    # cap, components collapse onto single designs and BIC picks K ~ n.
+    X = _blobs(sizes=(4, 3, 3))
+    result = cluster_designs(X, kmax=8)
+    assert result.ks == (1,) and result.k == 1 and "capped" in result.describe_k()
+    assert cluster_designs(_blobs(), kmax=20).ks == tuple(range(1, 8))  # 21 K - 1 <= 150 designs: K <= 7
+    forced = cluster_designs(X, kmax=8, k=3)
+    assert forced.k == 3 and forced.forced and sorted(forced.sizes.tolist()) == [3, 3, 4]
+
+
 def test_same_seed_same_clusters(tmp_path):
     X = _blobs(seed=7)
     a = cluster_designs(X, kmax=5, seed=11, covariance_type="diag")
@@ -116,6 +128,7 @@ def test_infeasible_rows_and_torn_lines_are_skipped(tmp_path):
     run = _write_run(tmp_path / "run", X, infeasible=bad, torn=True)
     rows = read_designs(run)
     assert (rows.n_rows, rows.n_infeasible, rows.n_skipped, rows.X.shape) == (120, 40, 1, (80, 5))
+    assert rows.n_duplicates == 1
     out = run_cluster(run, kmax=5, seed=0)
     assert out.result.k == 2
     meta = json.loads((run / "catalog" / "catalog.json").read_text())["meta"]

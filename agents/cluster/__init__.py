@@ -9,6 +9,7 @@ from .gmm import (
     COVARIANCE_TYPES,
     ClusterResult,
     cluster_designs,
+    max_components,
     result_designs,
     scoop_names,
 )
@@ -21,6 +22,7 @@ __all__ = [
     "DesignRows",
     "cluster_designs",
     "format_table",
+    "max_components",
     "read_designs",
     "result_designs",
     "run_cluster",

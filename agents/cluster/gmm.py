@@ -31,6 +31,24 @@ a zero-variance column (or on repeated designs) from going singular."""
 MAX_ITER = 500
 """EM iteration cap per initialization (sklearn's default of 100 is sometimes short on tight clusters)."""
 
+def n_parameters(k: int, covariance_type: str, d: int = len(DESIGN_FIELDS)) -> int:
+    """Free parameters of a ``k``-component, ``d``-dimensional Gaussian mixture (means, covariances, weights)."""
+    cov = {"full": k * d * (d + 1) // 2, "diag": k * d, "spherical": k, "tied": d * (d + 1) // 2}[covariance_type]
+    return k * d + cov + k - 1
+
+
+def max_components(n: int, covariance_type: str) -> int:
+    """Largest ``K`` whose mixture has no more free parameters than there are designs (at least 1).
+
+    Beyond it a component can collapse onto a few designs, its likelihood grows without bound (held back only
+    by ``REG_COVAR``), and BIC then favours one cluster per handful of designs.
+    """
+    k = 1
+    while n_parameters(k + 1, covariance_type) <= n:
+        k += 1
+    return k
+
+
 _RESERVED_NAMES = frozenset({NO_SCOOP_NAME, "original", "native"})
 
 
@@ -41,6 +59,8 @@ class ClusterResult:
     Attributes:
         k: Number of clusters ``K`` of the returned model (the BIC minimum, or the forced ``k``).
         k_bic: The ``K`` with the lowest BIC among ``ks`` (equals ``k`` unless ``k`` was forced).
+        kmax: The ``kmax`` asked for; ``ks`` may stop short of it (see ``cluster_designs``).
+        forced: Whether ``k`` was given by the caller rather than chosen by BIC.
         means: Cluster means, shape (K, 5), SI units, columns ``DESIGN_FIELDS``; not clipped to the bounds.
         weights: Mixture weights, shape (K,), summing to 1, descending.
         sizes: Number of designs assigned (maximum posterior) to each cluster, shape (K,).
@@ -55,6 +75,8 @@ class ClusterResult:
 
     k: int
     k_bic: int
+    kmax: int
+    forced: bool
     means: np.ndarray
     weights: np.ndarray
     sizes: np.ndarray
@@ -70,6 +92,17 @@ class ClusterResult:
     def n(self) -> int:
         """Number of designs clustered."""
         return int(self.labels.shape[0])
+
+    def describe_k(self) -> str:
+        """How ``K`` was chosen, in words (for tables and the CLI)."""
+        top = len(self.ks)
+        cap = "" if top >= self.kmax else (
+            f"; kmax {self.kmax} capped to {top} by the {self.n} designs (no more free parameters than "
+            f"designs, {self.covariance_type} covariance)"
+        )
+        if self.forced:
+            return f"K = {self.k} forced (BIC minimum K = {self.k_bic} over K = 1..{top}{cap})"
+        return f"K = {self.k} by BIC over K = 1..{top}{cap}"
 
 
 def _gaussian_mixture():
@@ -132,12 +165,13 @@ def cluster_designs(
 
     Args:
         X: Designs, shape (n, 5), columns ``[dx, dy, length, width, gamma_s]`` (SI: m, rad), n >= 2.
-        kmax: Largest ``K`` tried; capped at the number of distinct designs.
+        kmax: Largest ``K`` tried; capped at the number of distinct designs and at ``max_components`` (no
+            more free parameters than designs: e.g. 7 full-covariance components for 150 designs).
         seed: ``random_state`` of the k-means initialization and EM.
         covariance_type: One of ``COVARIANCE_TYPES``.
         n_init: k-means-initialized EM restarts per ``K``; the best likelihood is kept.
         k: Force this many clusters instead of the BIC minimum (the BIC curve is still computed, over
-            ``1 .. max(kmax, k)``).
+            ``1 .. max(capped kmax, k)``); only the distinct-designs limit applies to it.
 
     Returns:
         A ``ClusterResult``; clusters sorted by weight, descending.
@@ -155,7 +189,7 @@ def cluster_designs(
     n_distinct = len(np.unique(arr, axis=0))
     if k is not None and k > n_distinct:
         raise ValueError(f"k = {k} clusters need at least {k} distinct designs; got {n_distinct}")
-    k_top = min(max(int(kmax), int(k or 0)), n_distinct)
+    k_top = min(max(min(int(kmax), max_components(n_distinct, covariance_type)), int(k or 0)), n_distinct)
 
     center = arr.mean(axis=0)
     scale = arr.std(axis=0)
@@ -187,6 +221,8 @@ def cluster_designs(
     return ClusterResult(
         k=k_use,
         k_bic=k_bic,
+        kmax=int(kmax),
+        forced=k is not None,
         means=means[order],
         weights=weights[order],
         sizes=sizes,

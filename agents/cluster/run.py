@@ -53,6 +53,9 @@ class DesignRows:
         n_rows: Rows read (feasible or not).
         n_infeasible: Rows dropped because ``feasible`` is false.
         n_skipped: Non-blank lines that were not a JSON object (e.g. a last line torn by a kill).
+        n_duplicates: Rows dropped because an earlier row has the same ``pair`` (the first one wins, as in
+            the design runner's own reader).
+        n_excluded: Rows left out because their object is excluded (held out for evaluation).
         path: The file read.
     """
 
@@ -62,6 +65,8 @@ class DesignRows:
     n_infeasible: int
     n_skipped: int
     path: Path
+    n_duplicates: int = 0
+    n_excluded: int = 0
 
 
 def _feasible(value: Any, where: str) -> bool:
@@ -70,11 +75,15 @@ def _feasible(value: Any, where: str) -> bool:
     raise ValueError(f"{where}: 'feasible' must be true or false, got {value!r}")
 
 
-def read_designs(run_dir: str | os.PathLike[str]) -> DesignRows:
+def read_designs(run_dir: str | os.PathLike[str], exclude: Sequence[str] = ()) -> DesignRows:
     """Read ``RUN/designs.jsonl`` and keep the feasible designs.
 
+    Rows whose ``object`` is in ``exclude`` are left out (objects held out of the design, to
+    evaluate the catalog on objects it never saw).
+
     Lines that do not parse as a JSON object are skipped and counted (a run killed mid-write leaves a torn last
-    line). Every row must name the same hand; ``RUN/run.json``, if it names one, must agree.
+    line). A row whose ``pair`` repeats an earlier row's is dropped (first wins). Every row must name the same
+    hand; ``RUN/run.json``, if it names one, must agree.
 
     Raises:
         FileNotFoundError: ``run_dir`` or its ``designs.jsonl`` does not exist.
@@ -90,7 +99,9 @@ def read_designs(run_dir: str | os.PathLike[str]) -> DesignRows:
     required = (*DESIGN_FIELDS, "feasible", "hand")
     feasible_rows: list[list[float]] = []
     hands: dict[str, int] = {}
-    n_rows = n_infeasible = n_skipped = 0
+    pairs: set[str] = set()
+    n_rows = n_infeasible = n_skipped = n_duplicates = n_excluded = 0
+    excluded = set(exclude)
     with path.open(encoding="utf-8", errors="replace") as fh:
         for lineno, line in enumerate(fh, start=1):
             if not line.strip():
@@ -111,6 +122,15 @@ def read_designs(run_dir: str | os.PathLike[str]) -> DesignRows:
             except ValueError as exc:
                 raise ValueError(f"{where}: {exc}") from None
             hands.setdefault(hand, lineno)
+            if "pair" in row:
+                pair = json.dumps(row["pair"], sort_keys=True)
+                if pair in pairs:
+                    n_duplicates += 1
+                    continue
+                pairs.add(pair)
+            if row.get("object") in excluded:
+                n_excluded += 1
+                continue
             n_rows += 1
             if not _feasible(row["feasible"], where):
                 n_infeasible += 1
@@ -145,6 +165,8 @@ def read_designs(run_dir: str | os.PathLike[str]) -> DesignRows:
         n_infeasible=n_infeasible,
         n_skipped=n_skipped,
         path=path,
+        n_duplicates=n_duplicates,
+        n_excluded=n_excluded,
     )
 
 
@@ -212,6 +234,7 @@ def run_cluster(
     k: int | None = None,
     prefix: str | None = None,
     n_init: int = 5,
+    exclude: Sequence[str] = (),
 ) -> ClusterRun:
     """Cluster the feasible designs of a run and write the scoop catalog, STLs, figures and table.
 
@@ -224,6 +247,7 @@ def run_cluster(
         k: Force this many clusters instead of the BIC minimum.
         prefix: Scoop names are ``<prefix>1, <prefix>2, ...`` by weight (default ``"<hand>-"``: ``ssg-1``).
         n_init: k-means-initialized EM restarts per K.
+        exclude: object names whose rows are left out (held-out objects).
 
     Returns:
         A ``ClusterRun`` (paths under ``files``).
@@ -237,7 +261,7 @@ def run_cluster(
         raise ValueError(f"kmax must be an integer >= 1, got {kmax!r}")
     if k is not None and (isinstance(k, bool) or int(k) != k or k < 1):
         raise ValueError(f"k must be an integer >= 1, got {k!r}")
-    rows = read_designs(run_dir)
+    rows = read_designs(run_dir, exclude)
     if rows.X.shape[0] < 2:
         raise ValueError(f"{rows.path}: only {rows.X.shape[0]} feasible design; clustering needs at least 2")
     if k is not None:
@@ -263,9 +287,8 @@ def run_cluster(
         f"# {rows.hand} scoops from {rows.path}",
         "",
         f"GMM over [δx, δy, l, w, γs] (z-scored), {covariance_type} covariance, EM initialized by k-means, "
-        f"seed {seed}; K = {result.k} " + (f"(forced; BIC minimum at K = {result.k_bic})" if k is not None
-                                           else f"by BIC over K = 1..{len(result.ks)}")
-        + f". {result.n} feasible designs clustered, {rows.n_infeasible} infeasible dropped"
+        f"seed {seed}; {result.describe_k()}. {result.n} feasible designs clustered, "
+        f"{rows.n_infeasible} infeasible dropped"
         + (f", {rows.n_skipped} unreadable line(s) skipped" if rows.n_skipped else "") + ".",
         "Scoops are the cluster means, clipped into DESIGN_BOUNDS"
         + (": " + "; ".join(f"{n} clipped in {', '.join(f)}" for n, f in clipped.items()) if clipped
@@ -282,6 +305,7 @@ def run_cluster(
         "k": result.k,
         "k_bic": result.k_bic,
         "k_forced": k is not None,
+        "kmax": int(kmax),
         "ks": list(result.ks),
         "bic": [float(b) for b in result.bic],
         "covariance_type": covariance_type,
@@ -293,6 +317,9 @@ def run_cluster(
         "n_clustered": result.n,
         "n_infeasible": rows.n_infeasible,
         "n_skipped_lines": rows.n_skipped,
+        "n_duplicate_pairs": rows.n_duplicates,
+        "excluded_objects": sorted(set(exclude)),
+        "n_excluded": rows.n_excluded,
         "weights": {n: float(w) for n, w in zip(names, result.weights, strict=True)},
         "sizes": {n: int(c) for n, c in zip(names, result.sizes, strict=True)},
         "means_unclipped": {n: dict(zip(DESIGN_FIELDS, map(float, m), strict=True))

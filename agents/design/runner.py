@@ -27,6 +27,7 @@ from scoop_gym.agents.design.objectives import OBJECTIVES, QuasiStaticObjective,
 
 from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design.space import SPACE_DIM, from_unit_cube
+from scoop_gym.grasp.quality import QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec
 
@@ -71,8 +72,14 @@ class DesignSettings:
     quality: str = "gii"
     seed: int = 0
     orientations: int = 6
-    budget: int = 1000  # objective evaluations for random search and CMA-ES
+    budget: int = 1600  # objective evaluations for random search and CMA-ES (about the GA's median)
+    budget_match: str | None = None  # a GA run folder: give each pair the evaluations the GA spent on it
     population: int = 100
+    # Stall-based stopping: the best objective gained < tolerance over stall_generations
+    # generations. 3 / 1e-3 stops after ~9 generations (the source: 6.7) at 1.2 s per pair on
+    # the SSG; 5 / 1e-4 runs ~17 generations for +0.01 median objective (docs/design.md).
+    stall_generations: int = 3
+    tolerance: float = 1e-3
     rollout_trials: int = 3
     gap: float = NOMINAL_GAP
 
@@ -81,13 +88,23 @@ class DesignSettings:
             raise ValueError(f"unknown optimizer {self.optimizer!r}; valid: {', '.join(OPTIMIZERS)}")
         if self.objective not in OBJECTIVES:
             raise ValueError(f"unknown objective {self.objective!r}; valid: {', '.join(OBJECTIVES)}")
-        for name in ("budget", "population", "rollout_trials", "orientations"):
+        if self.quality not in QUALITY_METRICS:
+            raise ValueError(f"unknown quality {self.quality!r}; valid: {', '.join(QUALITY_METRICS)}")
+        if self.budget_match is not None and self.optimizer == "ga":
+            raise ValueError("budget_match is for the random and cmaes optimizers (it matches a GA run)")
+        if not (self.tolerance >= 0):
+            raise ValueError(f"tolerance must be >= 0, got {self.tolerance}")
+        for name in ("budget", "population", "rollout_trials", "orientations", "stall_generations"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
 
 
-def design_pair(settings: DesignSettings, pair: DesignPair) -> dict:
-    """Optimize one pair; the JSON row (SI units) that goes into ``designs.jsonl``."""
+def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None = None) -> dict:
+    """Optimize one pair; the JSON row (SI units) that goes into ``designs.jsonl``.
+
+    ``budget`` overrides ``settings.budget`` for random search and CMA-ES (matched budgets).
+    """
+    budget = settings.budget if budget is None else int(budget)
     start = time.perf_counter()
     rng = np.random.default_rng(np.random.SeedSequence([settings.seed, pair.index]))
     if settings.objective == "gii":
@@ -97,17 +114,17 @@ def design_pair(settings: DesignSettings, pair: DesignPair) -> dict:
         objective = RolloutObjective(settings.hand, pair.obj, pair.wall_angle, settings.rollout_trials,
                                      seed=settings.seed)
     if settings.optimizer == "ga":
-        result = optimizers.genetic_algorithm(objective, SPACE_DIM, rng, population=settings.population)
+        result = optimizers.genetic_algorithm(objective, SPACE_DIM, rng, population=settings.population,
+                                              stall_generations=settings.stall_generations,
+                                              tolerance=settings.tolerance)
     elif settings.optimizer == "random":
-        result = optimizers.random_search(objective, SPACE_DIM, rng, budget=settings.budget,
-                                          batch=settings.population)
+        result = optimizers.random_search(objective, SPACE_DIM, rng, budget=budget, batch=settings.population)
     else:
-        result = optimizers.cma_es(objective, SPACE_DIM, rng, budget=settings.budget)
+        result = optimizers.cma_es(objective, SPACE_DIM, rng, budget=budget)
     seconds = time.perf_counter() - start
     x = from_unit_cube(result.x)
     # The quasi-static verdict of the winner, whatever objective chose it (for the fidelity study).
-    verdict = TopGraspEvaluator(settings.hand, pair.obj, pair.wall_angle, settings.gap,
-                                quality=settings.quality).evaluate(x)
+    verdict = TopGraspEvaluator(settings.hand, pair.obj, pair.wall_angle, settings.gap).evaluate(x)  # GII
     dx, dy, length, width, gamma_s, gamma_h = (float(v) for v in x)
     return {
         "pair": pair.name, "index": pair.index, "object": pair.obj.name, "wall_angle": pair.wall_angle,
@@ -119,7 +136,7 @@ def design_pair(settings: DesignSettings, pair: DesignPair) -> dict:
     }
 
 
-def _design_task(args: tuple[DesignSettings, DesignPair]) -> dict:
+def _design_task(args: tuple[DesignSettings, DesignPair, int | None]) -> dict:
     return design_pair(*args)
 
 
@@ -176,6 +193,13 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
     log = out / DESIGNS_FILE
     done = {row["pair"] for row in read_designs(log)}
     todo = [p for p in pairs if p.name not in done]
+    budgets: dict[str, int] = {}
+    if settings.budget_match is not None:
+        budgets = {row["pair"]: int(row["evaluations"])
+                   for row in read_designs(Path(settings.budget_match) / DESIGNS_FILE)}
+        missing = [p.name for p in todo if p.name not in budgets]
+        if missing:
+            raise ValueError(f"{settings.budget_match} has no GA row for {len(missing)} pair(s), e.g. {missing[0]}")
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -197,10 +221,10 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
 
             if workers == 1 or len(todo) <= 1:
                 for p in todo:
-                    append(design_pair(settings, p))
+                    append(design_pair(settings, p, budgets.get(p.name)))
             else:
                 with ProcessPoolExecutor(max_workers=workers) as pool:
-                    futures = [pool.submit(_design_task, (settings, p)) for p in todo]
+                    futures = [pool.submit(_design_task, (settings, p, budgets.get(p.name))) for p in todo]
                     for fut in as_completed(futures):
                         append(fut.result())
     finally:
