@@ -166,6 +166,8 @@ def _add_design(sub) -> None:
     p.add_argument("--hand", required=True, help="ssg or softhand")
     p.add_argument("--objects", default="design",
                    help="built-in set name, object names as a comma list, or a YAML path (default: design)")
+    p.add_argument("--exclude", default=None, metavar="OBJECTS",
+                   help="leave these objects out (a set name, comma list or YAML): held out for evaluation")
     p.add_argument("--orientations", type=int, default=6, help="wall directions per object (default: 6)")
     p.add_argument("--seed", type=int, default=0, help="seed of the wall directions and optimizers (default: 0)")
     p.add_argument("--optimizer", default="ga", help="ga, random or cmaes (default: ga)")
@@ -206,6 +208,11 @@ def cmd_design(args: argparse.Namespace) -> int:
                               budget_match=args.budget_match, stall_generations=args.stall_generations,
                               tolerance=args.tolerance)
     objects = resolve_objects(args.objects)
+    if args.exclude is not None:
+        excluded = {o.name for o in resolve_objects(args.exclude)}
+        objects = [o for o in objects if o.name not in excluded]
+        if not objects:
+            raise ValueError(f"--exclude {args.exclude!r} leaves no object of {args.objects!r}")
     workers = args.workers or default_workers()
     rows = run_design(settings, objects, args.out, workers=workers, progress=True, limit=args.limit)
     feasible = [r for r in rows if r["feasible"]]

@@ -220,3 +220,15 @@ def test_cli_cluster_bad_input_exits_2(tmp_path, capsys, case):
                 "kmax0": "--kmax"}[case]
     assert expected in err
     assert not (run / "catalog" / "catalog.json").exists()
+
+
+def test_excluded_objects_are_left_out_of_the_catalog(tmp_path):
+    X = _blobs()
+    run = _write_run(tmp_path / "run", X)
+    kept = run_cluster(run, out=tmp_path / "all")
+    held = run_cluster(run, out=tmp_path / "held", exclude=["obj0", "obj3"])
+    n_held_rows = sum(1 for i in range(len(X)) if i % 7 in (0, 3))
+    assert held.rows.n_excluded == n_held_rows
+    assert held.result.n == kept.result.n - n_held_rows
+    meta = json.loads((tmp_path / "held" / "catalog.json").read_text())["meta"]
+    assert meta["excluded_objects"] == ["obj0", "obj3"] and meta["n_excluded"] == n_held_rows

@@ -1,0 +1,51 @@
+"""Success of whole catalogs from ``scoop-gym evaluate`` rows.
+
+``python scripts/catalog_report.py RESULTS.json GROUP [GROUP ...]``: a GROUP is a name prefix ending in ``-``
+(``gii-`` takes ``gii-1``, ``gii-2``, ...) or a comma list of scoop names (``1A,1B,1C``, ``OS``, ``none``). For
+each group: the mean success over its scoops and objects, and the mean over objects of its best scoop per object
+(what a perfect selector would reach), with the number of trials behind each.
+"""
+
+import json
+import statistics
+import sys
+from collections import defaultdict
+
+
+def members(group: str, scoops: set[str]) -> list[str]:
+    if group.endswith("-"):
+        return sorted(s for s in scoops if s.startswith(group))
+    return [s for s in group.split(",") if s in scoops]
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    rows = json.load(open(argv[0], encoding="utf-8"))
+    rate = {(r["scoop"], r["object"]): (r["successes"], r["trials"]) for r in rows}
+    scoops = {r["scoop"] for r in rows}
+    objects = sorted({r["object"] for r in rows})
+    print("| catalog | scoops | mean success | best scoop per object | trials |")
+    print("|---|---|---|---|---|")
+    for group in argv[1:]:
+        names = members(group, scoops)
+        if not names:
+            print(f"| {group} | (none in the results) | — | — | — |")
+            continue
+        per_object = defaultdict(list)
+        total_ok = total_n = 0
+        for s in names:
+            for o in objects:
+                ok, n = rate.get((s, o), (0, 0))
+                if n:
+                    per_object[o].append(ok / n)
+                    total_ok, total_n = total_ok + ok, total_n + n
+        best = statistics.mean(max(v) for v in per_object.values())
+        print(f"| {group.rstrip('-') if group.endswith('-') else group} | {', '.join(names)} | "
+              f"{total_ok / total_n:.0%} | {best:.0%} | {total_n} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
