@@ -3,13 +3,22 @@
 ``python scripts/catalog_report.py RESULTS.json GROUP [GROUP ...]``: a GROUP is a name prefix ending in ``-``
 (``gii-`` takes ``gii-1``, ``gii-2``, ...) or a comma list of scoop names (``1A,1B,1C``, ``OS``, ``none``). For
 each group: the mean success over its scoops and objects, and the mean over objects of its best scoop per object
-(what a perfect selector would reach), with the number of trials behind each.
+(what a perfect selector would reach), with a 95 % Wilson interval and the number of trials behind each.
 """
 
 import json
+import math
 import statistics
 import sys
 from collections import defaultdict
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate k/n."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
 
 
 def members(group: str, scoops: set[str]) -> list[str]:
@@ -26,7 +35,7 @@ def main(argv: list[str]) -> int:
     rate = {(r["scoop"], r["object"]): (r["successes"], r["trials"]) for r in rows}
     scoops = {r["scoop"] for r in rows}
     objects = sorted({r["object"] for r in rows})
-    print("| catalog | scoops | mean success | best scoop per object | trials |")
+    print("| catalog | scoops | mean success [95% CI] | best scoop per object | trials |")
     print("|---|---|---|---|---|")
     for group in argv[1:]:
         names = members(group, scoops)
@@ -42,8 +51,9 @@ def main(argv: list[str]) -> int:
                     per_object[o].append(ok / n)
                     total_ok, total_n = total_ok + ok, total_n + n
         best = statistics.mean(max(v) for v in per_object.values())
+        lo, hi = wilson(total_ok, total_n)
         print(f"| {group.rstrip('-') if group.endswith('-') else group} | {', '.join(names)} | "
-              f"{total_ok / total_n:.0%} | {best:.0%} | {total_n} |")
+              f"{total_ok / total_n:.0%} [{lo:.0%}, {hi:.0%}] | {best:.0%} | {total_n} |")
     return 0
 
 

@@ -149,3 +149,18 @@ def test_evaluate_batch_matches_single_evaluations():
     assert 0 < feasible.sum() < len(X)  # random designs: some fit, some do not
     assert np.all(scores[~feasible] == INFEASIBLE_SCORE) and np.all(scores[feasible] > INFEASIBLE_SCORE)
     assert scoop_of(X[0]).length == pytest.approx(X[0, 2])
+
+
+def test_thin_objects_can_be_scooped():
+    from scoop_gym.scene.task import max_tip_height
+
+    assert max_tip_height(0.10) == pytest.approx(0.09)  # 1 cm below the top...
+    assert max_tip_height(0.006) == pytest.approx(0.003)  # ...but never above half the height
+    wrench = get_object("adjustable_wrench")  # 6 mm thick, lying flat
+    # OS's tip ends 5 mm up (the open fingertips reach the table first): not under the wrench.
+    # A 120 mm plate reaches past the fingertips, down to the table.
+    short = [TopGraspEvaluator("ssg", wrench, a).evaluate(_aligned(CATALOGS["ssg"]["OS"], a)) for a in (0.0, 2.0)]
+    assert all(r.reason == "scoop_did_not_fit" for r in short)
+    long = [TopGraspEvaluator("ssg", wrench, a).evaluate(np.array([0.05, 0.0, 0.12, 0.07, 0.0, a]))
+            for a in (0.0, 2.0)]
+    assert all(r.feasible and r.tip_height <= max_tip_height(wrench.height) for r in long)

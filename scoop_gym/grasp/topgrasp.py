@@ -11,7 +11,8 @@ dynamics, only geometry. For one object–wall pair and a design ``x = [δx, δy
 2. **Feasibility.** The design is infeasible, and scores :data:`INFEASIBLE_SCORE`, when the
    plate faces away from the wall (the fingers would be on the wall side), when the plate
    lands on the object instead of passing between it and the wall, or when its tip stays
-   higher than 1 cm below the object's top (the env's ``scoop_did_not_fit``).
+   higher than :func:`~scoop_gym.scene.task.max_tip_height` (1 cm below the object's top, at
+   most half its height): the env's ``scoop_did_not_fit``.
 3. **Closure.** Each finger closes along its synergy/tendon reference until one of its
    phalanges touches something; on the object that is a contact, the joints up to that
    phalanx stop and the distal ones keep closing (an adaptive finger wraps), on the table,
@@ -45,6 +46,7 @@ from scoop_gym.hands import get_hand
 from scoop_gym.hands.base import HandSpec
 from scoop_gym.hands.kinematics import ClosureTable, FingerChain, finger_chains
 from scoop_gym.objects import ObjectSpec
+from scoop_gym.scene.task import max_tip_height
 
 NOMINAL_GAP = 0.011  # m, the middle of the scene's randomized gap (6–16 mm)
 INFEASIBLE_SCORE = 0.0  # below every feasible objective (the alignment term alone is ≥ 0.389)
@@ -52,7 +54,6 @@ PATCH_DEPTH = 0.002  # m: plate rays that reach the object within this of the ne
 MAX_SQUEEZE = 0.02  # m: the fingers can press the object at most this far onto the plate
 SIGMA_STEPS = 24  # closure samples over σ ∈ [0, 1]
 PLATE_GRID = (7, 9)  # rays across the plate's width × along its length
-TIP_CLEARANCE = 0.01  # m: the plate tip must end at least this far below the object's top
 FINGER_MU = 0.5  # friction coefficient used by friction-cone indices (Ferrari–Canny)
 
 
@@ -185,7 +186,7 @@ class TopGraspEvaluator:
         if need_object.max() >= need_table.max() and int(np.argmax(need_object)) >= n_open:
             return self._infeasible("scoop_did_not_fit", delta, position)
         tip_height = height + float(world[n_open + len(corners):, 2].min())
-        if tip_height > self.object.height - TIP_CLEARANCE:
+        if tip_height > max_tip_height(self.object.height):
             return self._infeasible("scoop_did_not_fit", delta, position, tip_height)
 
         plate = _Plate(R @ root + position, n, R @ e_w, R @ e_l, width, length, t)

@@ -16,6 +16,15 @@ import numpy as np
 from scoop_gym.control.phases import Phase
 
 
+def max_tip_height(object_height: float) -> float:
+    """Highest the scoop tip may end beside an object of this height (m) and still count as under it.
+
+    1 cm below the object's top, but never above half its height: for objects under 2 cm (a
+    6 mm wrench) "1 cm below the top" is under the table, and a plate resting on the table
+    beside them is where it should be.
+    """
+    return max(object_height - 0.01, 0.5 * object_height)
+
 @dataclass(frozen=True)
 class SuccessCriteria:
     """Thresholds of the success test and the failure detectors (SI units).
@@ -119,7 +128,7 @@ class ScoopTask:
                 self._flag("no_wall_contact")
             if scoop_tip_w is not None:
                 # The plate must be beside the object (between it and the wall), not on top of it.
-                if scoop_tip_w[2] > object_height - 0.01 or scoop_tip_w[0] < self.start_com[0]:
+                if scoop_tip_w[2] > max_tip_height(object_height) or scoop_tip_w[0] < self.start_com[0]:
                     self._flag("scoop_did_not_fit")
         if st.phase == Phase.CLOSE and st.close_height is not None and hand_z > st.close_height + 0.01:
             st.phase = Phase.LIFT
