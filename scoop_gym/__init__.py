@@ -8,6 +8,7 @@ from gymnasium.envs.registration import register
 from scoop_gym.control.scripted import ControllerGains, ScoopGraspController
 from scoop_gym.design import CATALOGS, ORIGINAL_SCOOP, SUPPORTED_HANDS, ScoopDesign, resolve_scoop
 from scoop_gym.grasp.quality import ferrari_canny, gii, grasp_matrix, min_singular_value
+from scoop_gym.grasp.topgrasp import DesignEvaluation, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec, load_object_set, resolve_objects
 from scoop_gym.sim.bullet import SolverSettings
 from scoop_gym.trials import TrialOutcome, run_trials, summarize
@@ -26,7 +27,8 @@ for _id, _entry in _ENVS.items():
     register(id=_id, entry_point=_entry)
 
 __all__ = [
-    "CATALOGS", "ENV_IDS", "ORIGINAL_SCOOP", "SUPPORTED_HANDS", "ControllerGains", "ObjectSpec", "ScoopDesign",
+    "CATALOGS", "ENV_IDS", "ORIGINAL_SCOOP", "SUPPORTED_HANDS", "ControllerGains", "DesignEvaluation", "ObjectSpec",
+    "ScoopDesign", "TopGraspEvaluator",
     "ScoopGraspController", "SolverSettings", "TrialOutcome", "ferrari_canny", "gii", "grasp_matrix",
     "load_object_set", "min_singular_value", "resolve_objects", "resolve_scoop", "run_trials", "summarize",
 ]

@@ -25,6 +25,7 @@ import numpy as np
 from scoop_gym.atomic import atomic_write_bytes, atomic_write_json, atomic_write_text
 from scoop_gym.design import CATALOGS
 from scoop_gym.design.space import SPACE_DIM, from_unit_cube, scoop_of
+from scoop_gym.grasp.quality import QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import TopGraspEvaluator
 from scoop_gym.objects import resolve_objects
 from scoop_gym.trials import TrialSpec, run_logged
@@ -46,6 +47,7 @@ class Combination:
     gii: float
     successes: int
     trials: int
+    indices: dict  # every quasi-static quality index of QUALITY_METRICS, and the plate's contact count
 
     @property
     def success_rate(self) -> float:
@@ -111,12 +113,18 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
         for source, v in candidates:
             plans.append((row, source, np.r_[v, gamma_c + v[4]]))
 
-    specs, verdicts = [], []
+    specs, verdicts, indices = [], [], []
     for row, source, x in plans:
         obj = by_name.get(row["object"])
         if obj is None:
             raise ValueError(f"object {row['object']!r} of {run} is not in {objects!r}; pass objects=")
-        verdicts.append(TopGraspEvaluator(hand, obj, row["wall_angle"]).evaluate(x))
+        verdict = TopGraspEvaluator(hand, obj, row["wall_angle"]).evaluate(x)
+        verdicts.append(verdict)
+        scores = {q: (verdict.quality if q == "gii" else
+                      TopGraspEvaluator(hand, obj, row["wall_angle"], quality=q).evaluate(x).quality)
+                  for q in QUALITY_METRICS}
+        scores["plate_contacts"] = sum(s == "plate" for s in verdict.contact_sources)
+        indices.append(scores)
         design = scoop_of(x)
         specs += [TrialSpec(hand, source, design, obj, seed + k, row["wall_angle"], None, object_yaw=0.0)
                   for k in range(trials)]
@@ -128,7 +136,7 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
         wins = sum(o.success for o in outcomes[i * trials:(i + 1) * trials])
         combos.append(Combination(row["pair"], row["object"], row["wall_angle"], source,
                                   {**scoop_of(x).to_dict(), "gamma_h": float(x[5])}, verdict.feasible,
-                                  verdict.objective, verdict.quality, wins, trials))
+                                  verdict.objective, verdict.quality, wins, trials, indices[i]))
     summary = summarize(combos)
     summary.update({"hand": hand, "run": str(run), "pairs": len(chosen), "trials_per_combination": trials,
                     "random_designs_per_pair": random_designs, "seed": seed})
@@ -153,8 +161,13 @@ def summarize(combos: list[Combination]) -> dict:
     by_source = defaultdict(list)
     for c in combos:
         by_source["random" if c.source.startswith("random-") else c.source].append(c)
+    feasible_success = [c.success_rate for c in feasible]
+    by_index = {k: _spearman([c.indices[k] for c in feasible], feasible_success)
+                for k in (feasible[0].indices if feasible else {})}
+    by_index["plate_length"] = _spearman([c.design["length"] for c in feasible], feasible_success)
     return {
         "combinations": len(combos),
+        "spearman_feasible_by_index": by_index,
         "spearman_objective_success": _spearman(objective, success),
         "spearman_gii_success_feasible": _spearman([c.gii for c in feasible], [c.success_rate for c in feasible]),
         "spearman_within_pair_mean": _mean(rhos),
@@ -193,6 +206,12 @@ def report(summary: dict) -> str:
         f"({s['pairs_with_within_pair_rho']} pairs) |",
         f"| success of quasi-statically feasible designs | {pct(s['success_feasible'])} (n={s['n_feasible']}) |",
         f"| success of infeasible designs | {pct(s['success_infeasible'])} (n={s['n_infeasible']}) |",
+        "",
+        "Among feasible designs, Spearman ρ of each quasi-static index with dynamic success:",
+        "",
+        "| index | ρ |",
+        "|---|---|",
+        *[f"| {k} | {rho(v)} |" for k, v in s.get("spearman_feasible_by_index", {}).items()],
         "",
         "| design source | combinations | dynamic success | feasible | mean GII |",
         "|---|---|---|---|---|",
