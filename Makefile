@@ -7,7 +7,7 @@ BIN := $(VENV)/bin
 # The CPU wheel on these machines; elsewhere add e.g. TORCH_PIP_ARGS="--index-url https://download.pytorch.org/whl/cpu"
 TORCH_SPEC ?= torch==2.13.0
 TORCH_PIP_ARGS ?=
-EXTRAS ?= test,rl,learn
+EXTRAS ?= test,rl,learn,ray
 # Reinstall only when pyproject.toml changes (or the venv is new).
 STAMP := $(VENV)/.installed-stamp
 

@@ -186,6 +186,11 @@ def _add_design(sub) -> None:
     p.add_argument("--rollout-trials", type=int, default=3, help="trials per design with --objective rollout")
     p.add_argument("--limit", type=int, default=None, help="design only the first N pairs")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--backend", default="process",
+                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
+    p.add_argument("--address", default=None,
+                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
+                        "a local Ray instance with --workers CPUs")
     p.add_argument("--out", required=True, help="run folder")
     p.set_defaults(func=cmd_design)
 
@@ -214,7 +219,8 @@ def cmd_design(args: argparse.Namespace) -> int:
         if not objects:
             raise ValueError(f"--exclude {args.exclude!r} leaves no object of {args.objects!r}")
     workers = args.workers or default_workers()
-    rows = run_design(settings, objects, args.out, workers=workers, progress=True, limit=args.limit)
+    rows = run_design(settings, objects, args.out, workers=workers, progress=True, limit=args.limit,
+                      backend=args.backend, address=args.address)
     feasible = [r for r in rows if r["feasible"]]
     print(f"{len(rows)} pairs -> {Path(args.out) / 'designs.jsonl'}; {len(feasible)} feasible")
     if rows:

@@ -71,9 +71,11 @@ def test_unknown_scoop_exits_2_with_one_line(tmp_path):
         ["design", "--hand", "ssg", "--objects", "tea_box", "--population", "0"],
         ["design", "--hand", "ssg", "--objects", "tea_box", "--quality", "volume"],
         ["fidelity", "no/such/run"],
+        ["bench", "--what", "speed"],
     ],
     ids=["hand", "object", "yaml", "trials", "angles", "gap", "stl-scoop", "stl-none", "stl-hand", "demo",
-         "design-optimizer", "design-population", "design-quality", "fidelity-run"],
+         "design-optimizer", "design-population", "design-quality", "fidelity-run",
+         "bench-what"],
 )
 def test_bad_input_exits_2(args, tmp_path, capsys):
     assert main([*args, "--out", str(tmp_path / "out")]) == 2

@@ -155,3 +155,14 @@ def test_fidelity_study_scores_designs_both_ways_and_resumes(tmp_path):
     again = run_fidelity(run, pairs=2, random_designs=1, trials=1, objects="training")
     assert (out / "trials.jsonl").read_text().count("\n") == trials_logged  # resumed: no trial re-run
     assert again == load_summary(out / "fidelity.json")
+
+
+def test_ray_backend_gives_the_process_pool_rows(tmp_path):
+    pytest.importorskip("ray")
+    settings = DesignSettings(hand="ssg", population=12, orientations=2)
+    objects = resolve_objects("tea_box,drink_can")
+    local = run_design(settings, objects, tmp_path / "pool", workers=2)
+    ray_rows = run_design(settings, objects, tmp_path / "ray", workers=2, backend="ray")
+    assert _strip(ray_rows) == _strip(local)
+    with pytest.raises(ValueError, match="unknown backend"):
+        run_design(settings, objects, tmp_path / "x", backend="dask")

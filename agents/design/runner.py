@@ -32,6 +32,7 @@ from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec
 
 OPTIMIZERS = ("ga", "random", "cmaes")
+BACKENDS = ("process", "ray")
 DESIGNS_FILE = "designs.jsonl"
 SETTINGS_FILE = "run.json"
 
@@ -169,8 +170,38 @@ def _check_settings(out: Path, settings: DesignSettings) -> None:
         atomic_write_json(path, mine)
 
 
+def _ray_rows(tasks: list[tuple], workers: int, address: str | None):
+    """Run design tasks as Ray tasks, yielding rows as they finish (retried if a worker dies).
+
+    Connects to the cluster at ``address`` (``"auto"``: the running one), or starts a local
+    Ray instance with ``workers`` CPUs and shuts it down afterwards.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("backend 'ray' needs Ray: pip install 'scoop_gym[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        if address is None:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+    remote = ray.remote(num_cpus=1, max_retries=3)(_design_task)
+    pending = [remote.remote(task) for task in tasks]
+    try:
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        if started:
+            ray.shutdown()
+
+
 def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str | os.PathLike,
-               workers: int = 1, progress: bool = False, limit: int | None = None) -> list[dict]:
+               workers: int = 1, progress: bool = False, limit: int | None = None, backend: str = "process",
+               address: str | None = None) -> list[dict]:
     """Design every pair of ``objects`` × ``settings.orientations``; rows in pair order.
 
     Args:
@@ -180,8 +211,13 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
         workers: processes.
         progress: show a progress bar.
         limit: design only the first ``limit`` pairs (a partial run that a later call completes).
+        backend: ``"process"`` (a local process pool) or ``"ray"`` (Ray tasks; rows are the same).
+        address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
+            None starts a local Ray instance with ``workers`` CPUs.
     """
     settings.check()
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out)
@@ -219,12 +255,16 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
                 if bar:
                     bar.update()
 
-            if workers == 1 or len(todo) <= 1:
-                for p in todo:
-                    append(design_pair(settings, p, budgets.get(p.name)))
+            tasks = [(settings, p, budgets.get(p.name)) for p in todo]
+            if backend == "ray":
+                for row in _ray_rows(tasks, workers, address):
+                    append(row)
+            elif workers == 1 or len(todo) <= 1:
+                for task in tasks:
+                    append(_design_task(task))
             else:
                 with ProcessPoolExecutor(max_workers=workers) as pool:
-                    futures = [pool.submit(_design_task, (settings, p, budgets.get(p.name))) for p in todo]
+                    futures = [pool.submit(_design_task, task) for task in tasks]
                     for fut in as_completed(futures):
                         append(fut.result())
     finally:
