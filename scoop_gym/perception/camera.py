@@ -1,0 +1,257 @@
+"""A simulated depth camera: where it stands, and one headless depth capture.
+
+Frames. The camera frame {C} follows the computer-vision (OpenCV) convention: x right, y down, z along the
+optical axis (forward), origin at the optical centre. ``camera_pose`` is the 4×4 transform world ← {C}.
+Pixels are indexed ``(row v, column u)`` from the top-left corner, pixel centres at integer coordinates, so a
+point ``(x, y, z)`` of {C} projects to ``u = fx·x/z + cx``, ``v = fy·y/z + cy``. These intrinsics are read
+from the same OpenGL projection matrix that PyBullet renders with, and the pose from the same view matrix.
+
+Depth images hold the distance along the optical axis (z of {C}), m, with 0 where the ray hit nothing before
+the far plane (Kinect's convention for "no return").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pybullet
+
+from scoop_gym.scene.scene import SceneLayout
+
+# Kinect v1: 640×480 depth at 57° × 43° field of view; near mode 0.4–3 m. We keep its optics and shrink the
+# resolution: at the default placement (≈0.75 m to the object) an 80×60 image has pixels of ≈1 cm on the object,
+# the voxel size of the 32³ grid over 0.32 m, so visible surfaces voxelize without holes, and TinyRenderer
+# draws it in ≈2 ms (64×48: ≈1.3 ms but 1.3 cm pixels, leaving holes in a 1 cm grid).
+KINECT_VFOV_DEG = 43.0
+FAR_TOLERANCE = 1e-4
+"""Pixels within this fraction of the far plane count as "no return" (the cleared depth buffer
+linearizes to ``far`` within ≈1e-5 m)."""
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Pinhole intrinsics of a ``width``×``height`` image, pixels (OpenCV convention, see module docstring).
+
+    Attributes:
+        fx: focal length along image columns, px.
+        fy: focal length along image rows, px.
+        cx: principal point column, px (``(width − 1) / 2`` for a centred optical axis).
+        cy: principal point row, px.
+        width: image columns.
+        height: image rows.
+    """
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+
+    def __post_init__(self) -> None:
+        for name in ("fx", "fy", "cx", "cy"):
+            value = getattr(self, name)
+            if not isinstance(value, int | float) or not math.isfinite(value):
+                raise ValueError(f"intrinsics: {name} must be a finite number of pixels, got {value!r}")
+        if self.fx <= 0 or self.fy <= 0:
+            raise ValueError(f"intrinsics: fx and fy must be > 0 px, got fx={self.fx}, fy={self.fy}")
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"intrinsics: {name} must be an integer >= 1, got {value!r}")
+
+    def as_matrix(self) -> np.ndarray:
+        """The 3×3 camera matrix ``K``."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class DepthCamera:
+    """A depth camera's image size and optics.
+
+    The default is a Kinect v1 (43° vertical field of view, 4:3, near-mode range 0.1–3 m here) at a reduced
+    80×60 resolution, chosen so that a pixel covers ≈1 cm on the object at the default placement (the grid's
+    voxel size) while rendering stays ≈2 ms.
+
+    Args:
+        width: image columns, px (1–1024).
+        height: image rows, px (1–1024).
+        fov_deg: vertical field of view, degrees, in (0, 180). Pixels are square.
+        near: near clipping plane, m, > 0.
+        far: far clipping plane, m, > ``near``; rays that hit nothing closer report depth 0.
+
+    Raises:
+        ValueError: a field is not a finite number in its range (the message names it).
+    """
+
+    width: int = 80
+    height: int = 60
+    fov_deg: float = KINECT_VFOV_DEG
+    near: float = 0.1
+    far: float = 3.0
+
+    def __post_init__(self) -> None:
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 1024:
+                raise ValueError(f"camera: {name} must be an integer in [1, 1024] px, got {value!r}")
+        for name in ("fov_deg", "near", "far"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise ValueError(f"camera: {name} must be a finite number, got {value!r}")
+        if not 0.0 < self.fov_deg < 180.0:
+            raise ValueError(f"camera: fov_deg must be in (0, 180) degrees, got {self.fov_deg!r}")
+        if self.near <= 0.0:
+            raise ValueError(f"camera: near must be > 0 m, got {self.near!r}")
+        if self.far <= self.near:
+            raise ValueError(f"camera: far must be > near = {self.near} m, got {self.far!r}")
+
+    @property
+    def aspect(self) -> float:
+        """Width over height."""
+        return self.width / self.height
+
+    def projection_matrix(self, pb_client: Any) -> tuple[float, ...]:
+        """PyBullet's OpenGL projection matrix (16 floats, column-major)."""
+        return tuple(pb_client.computeProjectionMatrixFOV(float(self.fov_deg), self.aspect, float(self.near),
+                                                          float(self.far)))
+
+    def intrinsics(self, projection: Sequence[float] | None = None) -> Intrinsics:
+        """Pinhole intrinsics matching the OpenGL projection matrix ``projection`` (default: this camera's).
+
+        With ``P`` the projection, normalized device coordinates are ``x_ndc = P00·x/z + P02`` (z forward)
+        and pixel columns ``u = (x_ndc + 1)·w/2 − 0.5``; rows run from the top (``y_ndc`` up, ``v`` down).
+        """
+        if projection is None:
+            f = 1.0 / math.tan(math.radians(self.fov_deg) / 2.0)
+            p00, p11, p02, p12 = f / self.aspect, f, 0.0, 0.0
+        else:
+            P = _matrix(projection, "projection")
+            p00, p11, p02, p12 = P[0, 0], P[1, 1], P[0, 2], P[1, 2]
+        w, h = self.width, self.height
+        # x_ndc = P00·x_gl/(−z_gl) − P02 with x_gl = x, y_gl = −y, −z_gl = z (OpenCV from OpenGL axes).
+        return Intrinsics(fx=float(p00 * w / 2.0), fy=float(p11 * h / 2.0), cx=float((1.0 - p02) * w / 2.0 - 0.5),
+                          cy=float((1.0 + p12) * h / 2.0 - 0.5), width=w, height=h)
+
+    def linearize(self, depth_buffer: np.ndarray) -> np.ndarray:
+        """Metric depth along the optical axis, m, from PyBullet's nonlinear depth buffer ``d`` ∈ [0, 1]:
+        ``z = far·near / (far − (far − near)·d)``; far-plane pixels (no hit) become 0."""
+        d = np.asarray(depth_buffer, dtype=np.float64)
+        z = self.far * self.near / (self.far - (self.far - self.near) * d)
+        z[z >= self.far * (1.0 - FAR_TOLERANCE)] = 0.0
+        return z
+
+
+@dataclass(frozen=True)
+class DepthFrame:
+    """One capture.
+
+    Attributes:
+        depth: ``(height, width)`` depth along the optical axis, m; 0 = no return.
+        segmentation: ``(height, width)`` int PyBullet body id per pixel, −1 where nothing was hit. Ground
+            truth for checking a segmentation, not something a real camera gives.
+        intrinsics: pinhole intrinsics of ``depth``.
+        camera_pose: 4×4 world ← {C} (OpenCV axes: x right, y down, z forward), m.
+        view_matrix: the OpenGL view matrix PyBullet rendered with (16 floats, column-major).
+        projection_matrix: the OpenGL projection matrix (16 floats, column-major).
+    """
+
+    depth: np.ndarray
+    segmentation: np.ndarray
+    intrinsics: Intrinsics
+    camera_pose: np.ndarray
+    view_matrix: tuple[float, ...]
+    projection_matrix: tuple[float, ...]
+
+
+def place_camera(layout: SceneLayout, distance: float = 0.6, height: float = 0.5,
+                 lateral: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Eye and target of a Kinect on a robot's shoulder facing the wall, world frame, m.
+
+    The camera stands on the room side of the wall (−x_W), ``distance`` from the object's centre along −x_W
+    (0.6 m: a shoulder-mounted sensor of an arm that reaches the wall; with ``height`` that is a range of
+    ≈0.7–0.75 m, inside a Kinect's near-mode range and in the 0.6–0.8 m of a robot looking down at a table
+    in front of it), ``lateral`` m along y_W, and ``height`` m above the table (0.5 m: a shoulder above a
+    table-height workspace, and above the 0.4 m wall so the camera looks down on the object). It looks at the
+    object's centre: the view then pitches ≈30° down, and the 43° vertical field of view spans from the table
+    in front of the object to ≈0.35 m up the wall behind it, with the wall filling the upper half of the image.
+
+    Args:
+        layout: the scene built by :func:`~scoop_gym.scene.scene.build_scene`.
+        distance: horizontal distance from the object's centre to the camera, m, > 0.
+        height: camera height above the table, m, > 0.
+        lateral: offset along the wall (y_W), m.
+
+    Returns:
+        ``(eye, target)``, world frame, m.
+
+    Raises:
+        ValueError: a non-finite or non-positive distance or height, or a non-finite lateral offset.
+    """
+    for name, value in (("distance", distance), ("height", height), ("lateral", lateral)):
+        if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+            raise ValueError(f"place_camera: {name} must be a finite number of metres, got {value!r}")
+    if distance <= 0.0 or height <= 0.0:
+        raise ValueError(f"place_camera: distance and height must be > 0 m, got {distance!r}, {height!r}")
+    centre = layout.to_wall(layout.object_position)
+    centre[0] = -(layout.gap + layout.object_depth / 2.0)  # the object's middle along x_W, the wall at 0
+    centre[2] = layout.object_height / 2.0
+    eye = np.array([centre[0] - distance, centre[1] + lateral, height])
+    return layout.from_wall(eye), layout.from_wall(centre)
+
+
+def capture(pb_client: Any, camera: DepthCamera, eye: Sequence[float], target: Sequence[float],
+            up: Sequence[float] = (0.0, 0.0, 1.0)) -> DepthFrame:
+    """Render one depth image with PyBullet's headless TinyRenderer.
+
+    Args:
+        pb_client: a ``BulletClient`` (e.g. ``sim.client``), never the global connection.
+        camera: image size and optics.
+        eye: camera position, world frame, m.
+        target: a point on the optical axis, world frame, m (≠ ``eye``).
+        up: world direction that appears up in the image (not parallel to ``target − eye``).
+
+    Returns:
+        The depth image (m, 0 = no return), segmentation mask, intrinsics and camera pose.
+
+    Raises:
+        ValueError: ``eye``, ``target`` or ``up`` are not finite 3-vectors, or the view is degenerate.
+    """
+    if not isinstance(camera, DepthCamera):
+        raise ValueError(f"camera must be a DepthCamera, got {type(camera).__name__}")
+    e, t, u = (_vector(v, name) for v, name in ((eye, "eye"), (target, "target"), (up, "up")))
+    forward = t - e
+    if np.linalg.norm(forward) < 1e-9:
+        raise ValueError("capture: target must differ from eye")
+    if np.linalg.norm(np.cross(forward / np.linalg.norm(forward), u)) < 1e-6 * max(np.linalg.norm(u), 1e-300):
+        raise ValueError("capture: up must not be parallel to the viewing direction (target − eye)")
+    view = tuple(pb_client.computeViewMatrix(e.tolist(), t.tolist(), u.tolist()))
+    projection = camera.projection_matrix(pb_client)
+    w, h = camera.width, camera.height
+    _, _, _, depth_buffer, seg = pb_client.getCameraImage(w, h, view, projection, shadow=0,
+                                                          renderer=pybullet.ER_TINY_RENDERER)
+    depth = camera.linearize(np.asarray(depth_buffer, dtype=np.float64).reshape(h, w))
+    segmentation = np.asarray(seg, dtype=np.int32).reshape(h, w)
+    # view = world → OpenGL eye frame (x right, y up, z backward); {C} flips y and z.
+    pose = np.linalg.inv(_matrix(view, "view")) @ np.diag([1.0, -1.0, -1.0, 1.0])
+    return DepthFrame(depth=depth, segmentation=segmentation, intrinsics=camera.intrinsics(projection),
+                      camera_pose=pose, view_matrix=view, projection_matrix=projection)
+
+
+def _vector(value: Any, name: str) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"capture: {name} must be three finite numbers (m, world), got {value!r}")
+    return v
+
+
+def _matrix(values: Sequence[float], name: str) -> np.ndarray:
+    """A 4×4 matrix from PyBullet's 16 column-major floats."""
+    m = np.asarray(values, dtype=float)
+    if m.size != 16:
+        raise ValueError(f"{name} matrix must have 16 entries, got {m.size}")
+    return m.reshape(4, 4).T
