@@ -2,9 +2,10 @@
 
 Frames. The camera frame {C} follows the computer-vision (OpenCV) convention: x right, y down, z along the
 optical axis (forward), origin at the optical centre. ``camera_pose`` is the 4×4 transform world ← {C}.
-Pixels are indexed ``(row v, column u)`` from the top-left corner, pixel centres at integer coordinates, so a
-point ``(x, y, z)`` of {C} projects to ``u = fx·x/z + cx``, ``v = fy·y/z + cy``. These intrinsics are read
-from the same OpenGL projection matrix that PyBullet renders with, and the pose from the same view matrix.
+Pixels are indexed ``(row v, column u)`` from the top-left corner, and a point ``(x, y, z)`` of {C} is seen at
+``u = fx·x/z + cx``, ``v = fy·y/z + cy`` (where TinyRenderer samples pixel ``(v, u)``, see
+:meth:`DepthCamera.intrinsics`). The intrinsics are read from the OpenGL projection matrix PyBullet renders
+with, and the pose from its view matrix.
 
 Depth images hold the distance along the optical axis (z of {C}), m, with 0 where the ray hit nothing before
 the far plane (Kinect's convention for "no return").
@@ -39,7 +40,7 @@ class Intrinsics:
     Attributes:
         fx: focal length along image columns, px.
         fy: focal length along image rows, px.
-        cx: principal point column, px (``(width − 1) / 2`` for a centred optical axis).
+        cx: principal point column, px (``width / 2`` for a centred optical axis and TinyRenderer's sampling).
         cy: principal point row, px.
         width: image columns.
         height: image rows.
@@ -73,9 +74,9 @@ class Intrinsics:
 class DepthCamera:
     """A depth camera's image size and optics.
 
-    The default is a Kinect v1 (43° vertical field of view, 4:3, near-mode range 0.1–3 m here) at a reduced
-    80×60 resolution, chosen so that a pixel covers ≈1 cm on the object at the default placement (the grid's
-    voxel size) while rendering stays ≈2 ms.
+    The default is a Kinect v1 (43° vertical field of view, 4:3; clipping at 0.1 and 3 m, the far end of its
+    near mode's 0.4–3 m) at a reduced 80×60 resolution, chosen so that a pixel covers ≈1 cm on the object at
+    the default placement (the grid's voxel size) while rendering stays ≈2 ms.
 
     Args:
         width: image columns, px (1–1024).
@@ -123,8 +124,12 @@ class DepthCamera:
     def intrinsics(self, projection: Sequence[float] | None = None) -> Intrinsics:
         """Pinhole intrinsics matching the OpenGL projection matrix ``projection`` (default: this camera's).
 
-        With ``P`` the projection, normalized device coordinates are ``x_ndc = P00·x/z + P02`` (z forward)
-        and pixel columns ``u = (x_ndc + 1)·w/2 − 0.5``; rows run from the top (``y_ndc`` up, ``v`` down).
+        With ``P`` the projection and {C} coordinates (z forward, y down), normalized device coordinates are
+        ``x_ndc = P00·x/z − P02`` and ``y_ndc = −P11·y/z − P12``. TinyRenderer samples each pixel at a corner,
+        not its centre, and flips rows: column ``u`` samples ``x_ndc = 2u/w − 1`` and row ``v`` (from the top)
+        samples ``y_ndc = 1 − 2(v + 1)/h`` (measured: with these, table points land on z = 0 to 1e-6 m, while
+        pixel-centre sampling puts them 3–4 mm off). Hence ``cx = (1 − P02)·w/2`` and
+        ``cy = (1 + P12)·h/2 − 1``.
         """
         if projection is None:
             f = 1.0 / math.tan(math.radians(self.fov_deg) / 2.0)
@@ -133,9 +138,8 @@ class DepthCamera:
             P = _matrix(projection, "projection")
             p00, p11, p02, p12 = P[0, 0], P[1, 1], P[0, 2], P[1, 2]
         w, h = self.width, self.height
-        # x_ndc = P00·x_gl/(−z_gl) − P02 with x_gl = x, y_gl = −y, −z_gl = z (OpenCV from OpenGL axes).
-        return Intrinsics(fx=float(p00 * w / 2.0), fy=float(p11 * h / 2.0), cx=float((1.0 - p02) * w / 2.0 - 0.5),
-                          cy=float((1.0 + p12) * h / 2.0 - 0.5), width=w, height=h)
+        return Intrinsics(fx=float(p00 * w / 2.0), fy=float(p11 * h / 2.0), cx=float((1.0 - p02) * w / 2.0),
+                          cy=float((1.0 + p12) * h / 2.0 - 1.0), width=w, height=h)
 
     def linearize(self, depth_buffer: np.ndarray) -> np.ndarray:
         """Metric depth along the optical axis, m, from PyBullet's nonlinear depth buffer ``d`` ∈ [0, 1]:
@@ -174,11 +178,12 @@ def place_camera(layout: SceneLayout, distance: float = 0.6, height: float = 0.5
 
     The camera stands on the room side of the wall (−x_W), ``distance`` from the object's centre along −x_W
     (0.6 m: a shoulder-mounted sensor of an arm that reaches the wall; with ``height`` that is a range of
-    ≈0.7–0.75 m, inside a Kinect's near-mode range and in the 0.6–0.8 m of a robot looking down at a table
-    in front of it), ``lateral`` m along y_W, and ``height`` m above the table (0.5 m: a shoulder above a
-    table-height workspace, and above the 0.4 m wall so the camera looks down on the object). It looks at the
-    object's centre: the view then pitches ≈30° down, and the 43° vertical field of view spans from the table
-    in front of the object to ≈0.35 m up the wall behind it, with the wall filling the upper half of the image.
+    0.7–0.76 m to the object's centre, inside a Kinect's near-mode range, where its 43° field of view still
+    takes in the object and a wall patch wider than the 0.32 m grid), ``lateral`` m along y_W, and ``height`` m
+    above the table (0.5 m: a shoulder above a table-height workspace, and above the 0.4 m wall so the camera
+    looks down on the object and its top face). It looks at the object's centre: the view pitches 32–38° down
+    (objects 0.25–0.07 m tall), and the image spans from the table 0.2–0.25 m in front of the object to 0.30–0.37 m
+    up the wall behind it, the wall filling the upper half of the image (≈0.85 m of it in view, of the 1 m wall).
 
     Args:
         layout: the scene built by :func:`~scoop_gym.scene.scene.build_scene`.

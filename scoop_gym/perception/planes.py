@@ -24,13 +24,16 @@ RANSAC_ITERATIONS = 128
 view), the chance that no triple is all inliers is (1 − 0.4³)^128 ≈ 2e-4; the constraint on the normal rejects
 most mixed triples before they are scored."""
 
+SCORE_POINTS = 1024
+"""Hypotheses are scored on at most this many points (drawn once per fit); the winner is refined on all."""
+
 NORMAL_TOLERANCE_DEG = 15.0
 """How far from vertical (table) or horizontal (wall) a normal may be, degrees."""
 
 WALL_RADIUS = 0.20
-"""Wall points are kept within this distance of the object cluster's centroid, m: enough to fill the wall's
-side of the 0.32 m grid for objects up to 0.25 m tall, while dropping wall far to the sides of the object,
-which carries nothing about its pose."""
+"""Wall points are kept within this distance of the object cluster's centroid, measured along the wall (from the
+centroid's projection on the wall plane), m: the patch behind the object, as large as the wall's side of the
+0.32 m grid (±0.16 m along the wall), dropping the wall far to the sides, which carries nothing about the pose."""
 
 CLUSTER_CELL = 0.02
 """Cell size of the connected-component step that isolates the object, m (two 1 cm pixels)."""
@@ -66,7 +69,7 @@ class Segmentation:
 
     Attributes:
         object_points: ``(No, 3)`` points of the object cluster, m.
-        wall_points: ``(Nw, 3)`` wall points within ``wall_radius`` of the object's centroid, m.
+        wall_points: ``(Nw, 3)`` wall points within ``wall_radius`` of the object centroid's foot on the wall, m.
         wall_normal: unit normal of the wall, pointing from the object into the wall.
         table_normal: unit normal of the table, pointing up (toward the object).
         wall_plane: the wall plane, normal = ``wall_normal``.
@@ -97,10 +100,11 @@ def fit_plane(points: np.ndarray) -> Plane:
     if len(p) < 3:
         raise ValueError(f"fit_plane needs at least 3 points, got {len(p)}")
     centroid = p.mean(axis=0)
-    _, s, vt = np.linalg.svd(p - centroid, full_matrices=False)
-    if s[1] <= 1e-9 * max(s[0], 1e-300):
+    q = p - centroid
+    eigenvalues, eigenvectors = np.linalg.eigh(q.T @ q)  # ascending; 3×3, cheaper than an SVD of N×3
+    if eigenvalues[1] <= 1e-12 * max(eigenvalues[2], 1e-300):
         raise ValueError("fit_plane: the points are collinear (no unique plane)")
-    normal = vt[2] / np.linalg.norm(vt[2])
+    normal = eigenvectors[:, 0] / np.linalg.norm(eigenvectors[:, 0])
     return Plane(normal, float(-normal @ centroid))
 
 
@@ -156,10 +160,10 @@ def ransac_plane(points: np.ndarray, rng: np.random.Generator, threshold: float 
     if len(normals) == 0:
         raise ValueError("RANSAC found no plane hypothesis meeting the normal constraint")
     offsets = -np.einsum("ij,ij->i", normals, anchors)
-    counts = np.zeros(len(normals), dtype=np.int64)
-    for start in range(0, len(p), 4096):  # bounded memory: 4096 points × hypotheses at a time
-        chunk = p[start:start + 4096]
-        counts += (np.abs(chunk @ normals.T + offsets) < threshold).sum(axis=0)
+    # Score every hypothesis on the same random subset: the inlier fraction of 1024 points is within ±3 %
+    # (2σ) of the full cloud's, enough to tell the dominant plane, at a fraction of the cost.
+    sample = p if len(p) <= SCORE_POINTS else p[rng.choice(len(p), SCORE_POINTS, replace=False)]
+    counts = (np.abs(sample @ normals.T + offsets) < threshold).sum(axis=0)
     best = int(np.argmax(counts))  # first maximum: deterministic
     plane = Plane(normals[best], float(offsets[best]))
     inliers = np.abs(plane.distance(p)) < threshold
@@ -191,7 +195,8 @@ def segment_scene(points: np.ndarray, rng: np.random.Generator, up: np.ndarray =
        the room side: the wall's top and end faces lie behind its face and drop out), reduced to the largest
        2 cm-connected cluster resting on the table (lowest point within 2 cm of it), so that stray surfaces —
        a hand hovering above — are not taken for the object.
-    4. Wall points: wall inliers within ``wall_radius`` of the object cluster's centroid.
+    4. Wall points: wall inliers within ``wall_radius`` of the foot of the perpendicular from the object
+       cluster's centroid on the wall (a disc on the wall behind the object, whatever the object's depth).
 
     Args:
         points: ``(N, 3)`` finite world points, m.
@@ -199,7 +204,7 @@ def segment_scene(points: np.ndarray, rng: np.random.Generator, up: np.ndarray =
         up: the world's up direction (gravity is known to a robot).
         viewpoint: the camera position, world frame, m, or None.
         threshold: plane inlier distance, m.
-        wall_radius: radius of the kept wall patch around the object's centroid, m, > 0.
+        wall_radius: radius of the kept wall disc behind the object's centroid, m, > 0.
         iterations: RANSAC hypotheses per plane.
 
     Returns:
@@ -244,8 +249,8 @@ def segment_scene(points: np.ndarray, rng: np.random.Generator, up: np.ndarray =
     object_mask = _resting_cluster(p, candidates, height)
     if not object_mask.any():
         raise ValueError("segment_scene: no object points found above the table in front of the wall")
-    centroid = p[object_mask].mean(axis=0)
-    wall_mask = wall_inliers & (np.linalg.norm(p - centroid, axis=1) < wall_radius)
+    foot = wall.project(p[object_mask].mean(axis=0))
+    wall_mask = wall_inliers & (np.linalg.norm(p - foot, axis=1) < wall_radius)
     return Segmentation(object_points=p[object_mask], wall_points=p[wall_mask], wall_normal=wall.normal,
                         table_normal=table.normal, wall_plane=wall, table_plane=table, object_mask=object_mask,
                         wall_mask=wall_mask, table_mask=table_mask)
