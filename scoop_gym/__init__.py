@@ -20,6 +20,7 @@ __version__ = "0.1.0"
 _ENVS = {
     "ScoopGrasp-v0": "scoop_gym.envs.scoop_grasp:ScoopGraspEnv",
     "ScoopDesign-v0": "scoop_gym.envs.scoop_design:ScoopDesignEnv",
+    "ScoopSelect-v0": "scoop_gym.envs.scoop_select:ScoopSelectEnv",
 }
 ENV_IDS: tuple[str, ...] = tuple(_ENVS)
 

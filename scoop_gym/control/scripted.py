@@ -76,7 +76,10 @@ class ScoopGraspController:
         self.lift_start: np.ndarray | None = None
 
     def __call__(self, obs) -> np.ndarray:
-        """Action for a state observation (or a :class:`Signals`)."""
+        """Action for a state observation, a ``{"state": ..., ...}`` dict (``obs_mode="voxel"``), or a
+        :class:`Signals`."""
+        if isinstance(obs, dict):
+            obs = obs["state"]
         s = obs if isinstance(obs, Signals) else Signals.from_array(obs)
         if s.time <= 1e-9:
             self.reset()

@@ -17,6 +17,7 @@ from scoop_gym.design import ORIGINAL_SCOOP, ScoopDesign, resolve_scoop
 from scoop_gym.hands import get_hand
 from scoop_gym.hands.robot import Robot
 from scoop_gym.objects import ObjectSpec, resolve_objects
+from scoop_gym.perception import GRID_SIZE, observe_voxels
 from scoop_gym.scene.scene import Randomization, SceneLayout, build_scene
 from scoop_gym.scene.task import Evaluation, ScoopTask, SuccessCriteria
 from scoop_gym.sim.bullet import Sim, SolverSettings
@@ -25,6 +26,8 @@ START_CLEARANCE = 0.015  # m between the hand's lowest point and the object top 
 START_WALL_DISTANCE = 0.02  # m between the scoop plate (or palm edge) and the wall at the start
 SETTLE_TIME = 0.2  # s for the object and the wrist to come to rest before the episode starts
 WRIST_LEAD = 0.004  # m the wrist target may run ahead of the hand (anti-windup when blocked)
+OBS_MODES = ("state", "voxel")
+VOXEL_SHAPE = (1, GRID_SIZE, GRID_SIZE, GRID_SIZE)  # channel, x (into the wall), y, z (up)
 
 
 class ScoopGraspEnv(gym.Env, EzPickle):
@@ -56,6 +59,14 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     rad), perceived object height and depth (2, m), scoop length (1, m; 0 without a scoop),
     time (1, s).
 
+    ``obs_mode="voxel"``: ``Dict(state=<the above>, voxels=Box(0, 1, (1, 32, 32, 32), float32))``
+    (one channel first, as a 3-D convolution takes it).
+    The voxels are the vision step of SPEC §2 (:func:`scoop_gym.perception.observe_voxels`):
+    a simulated depth camera on the room side sees object and wall before the hand moves in,
+    RANSAC removes the table and keeps the wall near the object, and object and wall points
+    are voxelized in a 0.32 m cube whose frame follows the estimated wall (x into the wall,
+    z up). The grid is captured at reset and stays the same for the episode.
+
     ## Rewards
     Potential-based shaping on the object's rise toward the lift height (``5 · Δ min(rise,
     h) / h``) plus 10 on success. Each term is in ``info["reward_terms"]``.
@@ -84,7 +95,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     - ``gap``: object-to-wall distance in m, or ``None`` to draw it per reset.
     - ``randomize``: apply the pose/friction/mass randomization (default True).
     - ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer) or ``"human"`` (GUI).
-    - ``obs_mode``: ``"state"``.
+    - ``obs_mode``: ``"state"`` or ``"voxel"``.
     - ``solver``: :class:`scoop_gym.sim.bullet.SolverSettings` (time step, iterations, substeps).
     - ``max_episode_steps``: control steps before truncation.
     - ``object_yaw``: the object's yaw in the world, rad, or None (default) for an object that
@@ -119,8 +130,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.object_yaw = self._check_angle(object_yaw)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
-        if obs_mode != "state":
-            raise ValueError(f"obs_mode must be 'state', got {obs_mode!r}")
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"obs_mode must be one of {', '.join(map(repr, OBS_MODES))}, got {obs_mode!r}")
         if max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
         self.render_mode = render_mode
@@ -132,7 +143,13 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}
         self.task = ScoopTask(criteria or SuccessCriteria(), self.control_dt)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_SIZE,), np.float32)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (STATE_SIZE,), np.float32)
+        state_space = gym.spaces.Box(-np.inf, np.inf, (STATE_SIZE,), np.float32)
+        if obs_mode == "state":
+            self.observation_space = state_space
+        else:
+            grid = gym.spaces.Box(0.0, 1.0, VOXEL_SHAPE, np.float32)
+            self.observation_space = gym.spaces.Dict({"state": state_space, "voxels": grid})
+        self._voxels: np.ndarray | None = None
         self.robot: Robot | None = None
         self.layout: SceneLayout | None = None
         self.object: ObjectSpec | None = None
@@ -189,6 +206,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.sim.reset_world()
         self.layout = build_scene(self.sim, self.object, wall_angle, self.gap, rng, self.randomization,
                                   self.object_yaw)
+        if self.obs_mode == "voxel":
+            # Look before the hand is in view. The scene's draws are done: this draw changes nothing physical.
+            seen = observe_voxels(self.sim, self.layout, np.random.default_rng(int(rng.integers(2**63))))
+            self._voxels = seen.grid.astype(np.float32)[None]
         self.robot = self._place_hand(self.layout)
         # Let the object settle and the hand hang still.
         self.sim.step(int(round(SETTLE_TIME / self.sim.settings.time_step)))
@@ -199,7 +220,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self._steps = 0
         self._potential = 0.0
         signals = self._signals(Phase.APPROACH)
-        return signals.to_array(), self._info(None, {})
+        return self._observation(signals.to_array()), self._info(None, {})
 
     def step(self, action):
         if self.robot is None:
@@ -237,7 +258,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         obs = self._signals(evaluation.phase).to_array()
         if not np.all(np.isfinite(obs)):
             obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
-        return obs, reward, terminated, truncated, self._info(failure, terms, evaluation)
+        return self._observation(obs), reward, terminated, truncated, self._info(failure, terms, evaluation)
 
     def render(self):
         if self.render_mode != "rgb_array" or self.layout is None:
@@ -257,6 +278,12 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.robot = None
 
     # -- internals ------------------------------------------------------------------------------
+    def _observation(self, state: np.ndarray):
+        """The observation of ``obs_mode`` from this step's state vector."""
+        if self.obs_mode == "state":
+            return state
+        return {"state": state, "voxels": self._voxels.copy()}  # a fresh array per step, as Gymnasium asks
+
     def _place_hand(self, layout: SceneLayout) -> Robot:
         """Build the hand at its start pose: plate parallel to the wall, above the object."""
         scoop = self.scoop

@@ -1,0 +1,78 @@
+"""obs_mode="voxel" on ScoopGrasp-v0, and ScoopSelect-v0: the scoop choice decides the grasp."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import scoop_gym  # noqa: F401  (registers the envs)
+from scoop_gym import ScoopGraspController
+
+
+def _episode(env, seed):
+    obs, _ = env.reset(seed=seed)
+    controller = ScoopGraspController(env.unwrapped.control_dt)
+    record = [obs]
+    while True:
+        obs, _, terminated, truncated, info = env.step(controller(obs))
+        record.append(obs)
+        if terminated or truncated:
+            return record, info
+
+
+def test_voxel_mode_sees_the_scene_and_leaves_the_physics_alone():
+    kwargs = dict(hand="ssg", scoop="OS", object="drink_can", wall_angle=0.7)
+    state_env = gym.make("ScoopGrasp-v0", **kwargs)
+    voxel_env = gym.make("ScoopGrasp-v0", obs_mode="voxel", **kwargs)
+    try:
+        states, info_s = _episode(state_env, seed=3)
+        voxels, info_v = _episode(voxel_env, seed=3)
+    finally:
+        state_env.close()
+        voxel_env.close()
+    # The same episode, bit for bit: looking at the scene changes nothing physical.
+    assert len(states) == len(voxels)
+    for s, v in zip(states, voxels, strict=True):
+        np.testing.assert_array_equal(s, v["state"])
+    assert info_s["is_success"] == info_v["is_success"]
+    grid = voxels[0]["voxels"]
+    assert grid.shape == (1, 32, 32, 32) and grid.dtype == np.float32
+    assert set(np.unique(grid)) <= {0.0, 1.0}
+    occupied = np.argwhere(grid[0] > 0)
+    assert len(occupied) > 50
+    # The wall: a broad layer of voxels at the grid's largest occupied x (x points into the wall).
+    wall_layer = occupied[occupied[:, 0] == occupied[:, 0].max()]
+    assert len(wall_layer) >= 100 and occupied[:, 0].max() > occupied[:, 0].mean()
+    assert all(np.array_equal(grid, v["voxels"]) for v in voxels)  # captured once, before the grasp
+
+
+def test_voxel_grid_tells_objects_apart():
+    grids = {}
+    for name in ("drink_can", "large_box"):
+        env = gym.make("ScoopGrasp-v0", hand="ssg", object=name, wall_angle=0.0, obs_mode="voxel")
+        try:
+            grids[name] = env.reset(seed=0)[0]["voxels"]
+        finally:
+            env.close()
+    assert grids["large_box"].sum() > grids["drink_can"].sum()  # the box is far bigger
+    assert not np.array_equal(grids["large_box"], grids["drink_can"])
+
+
+def test_scoop_select_reward_depends_on_the_scoop_and_repeats():
+    env = gym.make("ScoopSelect-v0", hand="softhand", scoops="none,2D", objects="drink_can", wall_angle=0.0)
+    try:
+        obs, info = env.reset(seed=0)
+        assert info["scoops"] == ["none", "2D"] and env.action_space.n == 2
+        assert obs.shape == (1, 32, 32, 32)
+        # The SoftHand cannot hold the can without a scoop (docs/results.md: 0 %), and holds it with 2D (100 %).
+        _, r_none, terminated, _, info_none = env.step(0)
+        _, r_2d, _, _, info_2d = env.step(1)
+        _, r_2d_again, _, _, _ = env.step(1)
+        assert terminated and info_none["scoop"] == "none" and info_2d["scoop"] == "2D"
+        assert (r_none, r_2d) == (0.0, 1.0)
+        assert r_2d_again == r_2d  # the same scene, the same outcome
+        with pytest.raises(ValueError, match="scoop index"):
+            env.step(2)
+    finally:
+        env.close()
