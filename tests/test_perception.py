@@ -58,11 +58,11 @@ def iou(a: np.ndarray, b: np.ndarray) -> float:
 # -- camera and cloud ---------------------------------------------------------------------------------------------
 def test_default_camera_is_kinect_like():
     cam = DepthCamera()
-    assert (cam.width, cam.height) == (80, 60) and cam.aspect == pytest.approx(4 / 3)
+    assert (cam.width, cam.height) == (120, 90) and cam.aspect == pytest.approx(4 / 3)
     assert cam.fov_deg == 43.0 and (cam.near, cam.far) == (0.1, 3.0)
     k = cam.intrinsics()
-    # 43° vertical FOV over 60 rows: fy = 30 / tan(21.5°) ≈ 76 px, square pixels.
-    assert k.fy == pytest.approx(30.0 / math.tan(math.radians(21.5)))
+    # 43° vertical FOV over 90 rows: fy = 45 / tan(21.5°) ≈ 114 px, square pixels.
+    assert k.fy == pytest.approx(45.0 / math.tan(math.radians(21.5)))
     assert k.fx == pytest.approx(k.fy)
 
 
@@ -268,10 +268,10 @@ def test_voxelize_rejects_bad_input(kwargs):
 
 def test_bad_inputs_raise_clear_errors():
     k = DepthCamera().intrinsics()
-    depth = np.full((60, 80), 0.5)
+    depth = np.full((90, 120), 0.5)
     pose = np.eye(4)
     with pytest.raises(ValueError, match="depth"):
-        depth_to_points(np.full((60, 80), np.nan), k, pose)
+        depth_to_points(np.full((90, 120), np.nan), k, pose)
     with pytest.raises(ValueError, match="depth"):
         depth_to_points(-depth, k, pose)
     with pytest.raises(ValueError, match="depth"):

@@ -24,9 +24,10 @@ import pybullet
 from scoop_gym.scene.scene import SceneLayout
 
 # Kinect v1: 640×480 depth at 57° × 43° field of view; near mode 0.4–3 m. We keep its optics and shrink the
-# resolution: at the default placement (≈0.75 m to the object) an 80×60 image has pixels of ≈1 cm on the object,
-# the voxel size of the 32³ grid over 0.32 m, so visible surfaces voxelize without holes, and TinyRenderer
-# draws it in ≈2 ms (64×48: ≈1.3 ms but 1.3 cm pixels, leaving holes in a 1 cm grid).
+# resolution to 120×90: at the default placement (≈0.75 m to the object) its pixels cover ≈0.65 cm on the
+# object, under the 1 cm voxels of the 32³ grid over 0.32 m, so that surfaces seen at a slant (a box's top)
+# voxelize without holes. 80×60 (≈1 cm pixels) left rows of empty voxels across the large box's top (769
+# voxels against 942 at 120×90 and 944 at 160×120); TinyRenderer draws 120×90 in ≈5 ms, once per episode.
 KINECT_VFOV_DEG = 43.0
 FAR_TOLERANCE = 1e-4
 """Pixels within this fraction of the far plane count as "no return" (the cleared depth buffer
@@ -75,8 +76,8 @@ class DepthCamera:
     """A depth camera's image size and optics.
 
     The default is a Kinect v1 (43° vertical field of view, 4:3; clipping at 0.1 and 3 m, the far end of its
-    near mode's 0.4–3 m) at a reduced 80×60 resolution, chosen so that a pixel covers ≈1 cm on the object at
-    the default placement (the grid's voxel size) while rendering stays ≈2 ms.
+    near mode's 0.4–3 m) at a reduced 120×90 resolution, chosen so that a pixel covers less than the grid's
+    1 cm voxel on the object at the default placement, and surfaces voxelize without holes (≈5 ms to render).
 
     Args:
         width: image columns, px (1–1024).
@@ -89,8 +90,8 @@ class DepthCamera:
         ValueError: a field is not a finite number in its range (the message names it).
     """
 
-    width: int = 80
-    height: int = 60
+    width: int = 120
+    height: int = 90
     fov_deg: float = KINECT_VFOV_DEG
     near: float = 0.1
     far: float = 3.0
