@@ -5,6 +5,7 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 * ``evaluate`` — scripted scoop grasp trials per (scoop, object), success rates to JSON.
 * ``design`` — a designed scoop per object–wall pair (GA on GII), resumable.
 * ``fidelity`` — rank correlation of the quasi-static objective with dynamic success.
+* ``collect`` — voxel grids of random scenes labelled with every scoop's success rate (selector data).
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
@@ -228,6 +229,44 @@ def cmd_design(args: argparse.Namespace) -> int:
               f"median GII {statistics.median(r['gii'] for r in rows):.3f}, "
               f"median generations {statistics.median(r['generations'] for r in rows):g}, "
               f"median {statistics.median(r['seconds'] for r in rows):.2f} s per pair")
+    return 0
+
+
+# -- collect ----------------------------------------------------------------------------------------
+def _add_collect(sub) -> None:
+    p = sub.add_parser("collect", help="collect voxel grids labelled with every scoop's success rate",
+                       description="For ENTRIES random scenes per object (wall direction and object yaw "
+                                   "uniform), store the depth camera's voxel grid (plus AUGMENT augmented "
+                                   "copies) and each scoop's success over TRIALS scripted trials to "
+                                   "OUT/entries.jsonl. Resumes; OUT/dataset.json keeps the settings.")
+    p.add_argument("--hand", required=True, help="ssg or softhand")
+    p.add_argument("--scoops", default=None,
+                   help="scoop names, none, or catalog JSON paths (default: the hand's catalog, e.g. 1A,1B,1C,OS)")
+    p.add_argument("--objects", default="training", help="set name, comma list or YAML (default: training)")
+    p.add_argument("--entries", type=int, default=10, help="scenes per object (default: 10)")
+    p.add_argument("--trials", type=int, default=3, help="trials per scoop and scene (default: 3)")
+    p.add_argument("--augment", type=int, default=2, help="augmented copies per grid (default: 2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--out", required=True, help="dataset folder")
+    p.set_defaults(func=cmd_collect)
+
+
+def cmd_collect(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.selector.collect import CollectSettings, collect
+    from scoop_gym.design import CATALOGS, check_hand
+    from scoop_gym.trials import default_workers
+
+    hand = check_hand(args.hand)
+    for name in ("--entries", "--trials", "--workers"):
+        _check_positive(name, getattr(args, name[2:]))
+    if args.augment < 0:
+        raise ValueError(f"--augment must be >= 0, got {args.augment}")
+    scoops = args.scoops or ",".join(n for n, d in CATALOGS[hand].items() if d is not None)
+    settings = CollectSettings(hand=hand, scoops=scoops, objects=args.objects, entries_per_object=args.entries,
+                               trials=args.trials, augment=args.augment, seed=args.seed)
+    n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True)
+    print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}")
     return 0
 
 
@@ -545,7 +584,7 @@ def cmd_cluster(args: argparse.Namespace) -> int:
 # -- entry point ------------------------------------------------------------------------------------
 # Each subcommand registers its parser here; add new ones to this list.
 SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_design, _add_cluster,
-                                                  _add_fidelity, _add_demo, _add_export_stl, _add_bench,
+                                                  _add_fidelity, _add_collect, _add_demo, _add_export_stl, _add_bench,
                                                   _add_validate)
 
 

@@ -150,6 +150,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             grid = gym.spaces.Box(0.0, 1.0, VOXEL_SHAPE, np.float32)
             self.observation_space = gym.spaces.Dict({"state": state_space, "voxels": grid})
         self._voxels: np.ndarray | None = None
+        self.last_view = None  # the VoxelObservation of the last reset (obs_mode="voxel")
         self.robot: Robot | None = None
         self.layout: SceneLayout | None = None
         self.object: ObjectSpec | None = None
@@ -209,6 +210,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         if self.obs_mode == "voxel":
             # Look before the hand is in view. The scene's draws are done: this draw changes nothing physical.
             seen = observe_voxels(self.sim, self.layout, np.random.default_rng(int(rng.integers(2**63))))
+            self.last_view = seen  # points, planes and grid frame, e.g. to augment the grid
             self._voxels = seen.grid.astype(np.float32)[None]
         self.robot = self._place_hand(self.layout)
         # Let the object settle and the hand hang still.

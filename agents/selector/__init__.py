@@ -1,0 +1,1 @@
+"""The scoop selector (SPEC §2): labelled voxel data from rollouts, the VoxNet-style CNN, selection."""

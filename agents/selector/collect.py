@@ -1,0 +1,187 @@
+"""Collect the selector's training data: a voxel grid per scene, every scoop's success rate on it.
+
+An entry is one scene: an object, a wall direction γc and an object yaw ψ (both uniform in
+[0, 2π), so the wall meets every side of the object), and a seed. Its grid is what the depth
+camera sees of the seed's scene (``ScoopGraspEnv(obs_mode="voxel")``). Its label for scoop
+``j`` is the success rate of ``trials`` scripted trials with that scoop, seeded ``seed + t``:
+trial 0 is the very scene of the grid, the others redraw the env's small randomization (yaw
+±10°, shift ±5 mm, gap, friction, mass) around the same γc and ψ. Every scoop meets the same
+scenes. Augmented copies re-voxelize the scene's points turned by up to ±5° about the vertical
+and shifted by up to ±1 cm along the wall (labels shared), as the source augmented its clouds.
+
+Entries are measured in a process pool and appended to ``OUT/entries.jsonl`` as they finish;
+re-running the same command resumes (``OUT/dataset.json`` keeps the settings and a resume with
+other settings is refused). Format: :mod:`scoop_gym.agents.selector.data`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scoop_gym.atomic import atomic_write_json
+from scoop_gym.design import ScoopDesign, resolve_scoop_list
+from scoop_gym.objects import ObjectSpec, resolve_objects
+from scoop_gym.perception import GRID_EXTENT, GRID_SIZE, voxelize
+from scoop_gym.trials import TrialSpec, run_one
+
+from .data import ENTRIES_FILE, SETTINGS_FILE, pack_grid, read_entries
+
+AUGMENT_YAW = math.radians(5.0)  # rad, half-range of the augmentation's turn about the vertical
+AUGMENT_SHIFT = 0.01  # m, half-range of its shift along the wall (grid y)
+
+
+@dataclass(frozen=True)
+class CollectSettings:
+    """Everything an entry depends on (stored in ``dataset.json``)."""
+
+    hand: str
+    scoops: str
+    objects: str = "training"
+    entries_per_object: int = 10
+    trials: int = 3
+    augment: int = 2
+    seed: int = 0
+
+    def check(self) -> None:
+        for name in ("entries_per_object", "trials"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.augment < 0:
+            raise ValueError(f"augment must be >= 0, got {self.augment}")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One scene to measure."""
+
+    key: str
+    obj: ObjectSpec
+    wall_angle: float
+    object_yaw: float
+    seed: int
+
+
+def make_entries(objects: Sequence[ObjectSpec], per_object: int, seed: int) -> list[Entry]:
+    """``per_object`` scenes per object; draws depend only on the seed and the object's name."""
+    entries = []
+    for obj in objects:
+        digest = int.from_bytes(obj.name.encode(), "little") % (2**63)
+        rng = np.random.default_rng(np.random.SeedSequence([seed, digest, 1]))
+        for k in range(per_object):
+            wall, yaw = rng.uniform(0.0, 2 * math.pi, 2)
+            entries.append(Entry(f"{obj.name}#{k}", obj, float(wall), float(yaw), int(rng.integers(2**31))))
+    return entries
+
+
+_WORKER_ENV: dict = {}
+
+
+def _voxel_env(hand: str):
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    if hand not in _WORKER_ENV:
+        _WORKER_ENV[hand] = ScoopGraspEnv(hand=hand, scoop=None, obs_mode="voxel")
+    return _WORKER_ENV[hand]
+
+
+def augmented_grids(view, count: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """``count`` copies of a view's grid from its points turned about the vertical and shifted along the wall."""
+    points = np.vstack([view.object_points, view.wall_points])
+    origin, R = view.grid_origin, view.grid_rotation
+    grids = []
+    for _ in range(count):
+        a = rng.uniform(-AUGMENT_YAW, AUGMENT_YAW)
+        turn = np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])
+        local = (points - origin) @ R  # grid coordinates
+        local = local @ turn.T + np.array([0.0, rng.uniform(-AUGMENT_SHIFT, AUGMENT_SHIFT), 0.0])
+        grids.append(voxelize(origin + local @ R.T, origin, R, GRID_SIZE, GRID_EXTENT))
+    return grids
+
+
+def measure_entry(settings: CollectSettings, scoops: list[tuple[str, ScoopDesign | None]], entry: Entry) -> dict:
+    """The entry's grids and every scoop's successes: one ``entries.jsonl`` row."""
+    env = _voxel_env(settings.hand)
+    env.reset(seed=entry.seed, options={"object": entry.obj, "wall_angle": entry.wall_angle,
+                                        "object_yaw": entry.object_yaw, "scoop": None})
+    view = env.last_view
+    rng = np.random.default_rng(np.random.SeedSequence([entry.seed, 99]))
+    grids = [view.grid, *augmented_grids(view, settings.augment, rng)]
+    successes = []
+    for name, design in scoops:
+        wins = 0
+        for t in range(settings.trials):
+            spec = TrialSpec(settings.hand, name, design, entry.obj, entry.seed + t, entry.wall_angle, None,
+                             object_yaw=entry.object_yaw)
+            wins += run_one(spec).success
+        successes.append(wins)
+    return {"key": entry.key, "object": entry.obj.name, "wall_angle": entry.wall_angle,
+            "object_yaw": entry.object_yaw, "seed": entry.seed, "trials": settings.trials,
+            "successes": successes, "grids": [pack_grid(g) for g in grids]}
+
+
+def _task(args) -> dict:
+    return measure_entry(*args)
+
+
+def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1, progress: bool = False) -> int:
+    """Measure every entry not yet in ``OUT/entries.jsonl``; returns the number of entries in it."""
+    settings.check()
+    scoops = resolve_scoop_list(settings.hand, settings.scoops)
+    objects = resolve_objects(settings.objects)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {**asdict(settings), "scoops": [name for name, _ in scoops],
+            "catalog": {name: None if d is None else d.to_dict() for name, d in scoops},
+            "objects": [o.name for o in objects], "scoops_arg": settings.scoops,
+            "grid": {"size": GRID_SIZE, "extent": GRID_EXTENT}}
+    path = out / SETTINGS_FILE
+    if path.exists():
+        stored = json.loads(path.read_text(encoding="utf-8"))
+        if {k: stored.get(k) for k in meta} != meta:
+            raise ValueError(f"{out} holds a dataset collected with other settings; use another --out")
+    else:
+        atomic_write_json(path, meta)
+    entries = make_entries(objects, settings.entries_per_object, settings.seed)
+    log = out / ENTRIES_FILE
+    done = {row["key"] for row in read_entries(log)}
+    todo = [e for e in entries if e.key not in done]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(entries), initial=len(entries) - len(todo), desc=f"{settings.hand} collect",
+                   unit="scene")
+    try:
+        with open(log, "a+", encoding="utf-8") as fh:
+            if fh.tell() > 0:
+                fh.seek(fh.tell() - 1)
+                if fh.read(1) != "\n":
+                    fh.write("\n")  # end a line torn by a kill
+
+            def append(row: dict) -> None:
+                fh.write(json.dumps(row) + "\n")
+                fh.flush()
+                os.fsync(fh.fileno())
+                if bar:
+                    bar.update()
+
+            tasks = [(settings, scoops, e) for e in todo]
+            if workers == 1 or len(tasks) <= 1:
+                for task in tasks:
+                    append(_task(task))
+            else:
+                with ProcessPoolExecutor(max_workers=workers) as pool:
+                    for fut in as_completed([pool.submit(_task, t) for t in tasks]):
+                        append(fut.result())
+    finally:
+        if bar:
+            bar.close()
+    return len(read_entries(log))

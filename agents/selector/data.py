@@ -1,0 +1,103 @@
+"""The selector's dataset: voxel grids of scenes, labelled with every catalog scoop's measured success rate.
+
+A dataset folder holds:
+
+* ``dataset.json`` — the settings: ``hand``, ``scoops`` (names, in label order), ``catalog`` (each scoop's design
+  in SI, null for no scoop), ``objects``, ``entries_per_object``, ``trials``, ``augment``, ``seed``, and
+  ``grid`` (``size`` cells per side, ``extent`` m).
+* ``entries.jsonl`` — one JSON object per scene, appended as each is measured:
+  ``{key, object, wall_angle, object_yaw, seed, trials, successes: [per scoop], grids: [...]}``. ``grids``
+  holds the scene's grid first, then its augmented copies; each is ``base64(np.packbits(grid))`` of the
+  ``(size, size, size)`` uint8 occupancy in C order (x into the wall, y, z up). The label of scoop ``j`` is
+  ``successes[j] / trials``, shared by the scene's grids.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+SETTINGS_FILE = "dataset.json"
+ENTRIES_FILE = "entries.jsonl"
+
+
+def pack_grid(grid: np.ndarray) -> str:
+    """A uint8 occupancy grid as base64 of its packed bits."""
+    return base64.b64encode(np.packbits(np.asarray(grid, dtype=np.uint8).ravel())).decode("ascii")
+
+
+def unpack_grid(text: str, size: int) -> np.ndarray:
+    """Inverse of :func:`pack_grid` for a ``(size, size, size)`` grid."""
+    bits = np.unpackbits(np.frombuffer(base64.b64decode(text), dtype=np.uint8))
+    if len(bits) < size**3:
+        raise ValueError(f"a packed grid holds {len(bits)} cells, expected {size ** 3}")
+    return bits[: size**3].reshape(size, size, size)
+
+
+def read_entries(path: str | os.PathLike) -> list[dict]:
+    """Rows of an ``entries.jsonl`` (a line torn by a kill is skipped); one per key, first wins."""
+    rows: dict[str, dict] = {}
+    if not os.path.exists(path):
+        return []
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                row = json.loads(line)
+                rows.setdefault(row["key"], row)
+            except (json.JSONDecodeError, KeyError, TypeError):
+                continue
+    return list(rows.values())
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """A loaded dataset.
+
+    Attributes:
+        X: grids, ``(n, 1, size, size, size)`` float32 in {0, 1}.
+        Y: labels, ``(n, N)`` float32 success rates, in the order of ``scoops``.
+        groups: ``(n,)`` scene index of each grid (augmented copies share their scene's): split by it.
+        objects: ``(n,)`` object name of each grid.
+        augmented: ``(n,)`` whether a grid is an augmented copy.
+        scoops: the scoop names.
+        hand: the hand.
+        settings: ``dataset.json``.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    groups: np.ndarray
+    objects: np.ndarray
+    augmented: np.ndarray
+    scoops: list[str]
+    hand: str
+    settings: dict
+
+
+def load_dataset(folder: str | os.PathLike) -> Dataset:
+    """Load a dataset folder written by ``scoop-gym collect``."""
+    folder = Path(folder)
+    settings_path = folder / SETTINGS_FILE
+    if not settings_path.is_file():
+        raise FileNotFoundError(f"no {SETTINGS_FILE} in dataset folder {str(folder)!r}")
+    settings = json.loads(settings_path.read_text(encoding="utf-8"))
+    size = int(settings["grid"]["size"])
+    rows = read_entries(folder / ENTRIES_FILE)
+    if not rows:
+        raise ValueError(f"{folder}: no entries yet")
+    X, Y, groups, objects, augmented = [], [], [], [], []
+    for g, row in enumerate(rows):
+        label = np.asarray(row["successes"], dtype=np.float32) / float(row["trials"])
+        for i, text in enumerate(row["grids"]):
+            X.append(unpack_grid(text, size))
+            Y.append(label)
+            groups.append(g)
+            objects.append(row["object"])
+            augmented.append(i > 0)
+    return Dataset(np.asarray(X, dtype=np.float32)[:, None], np.asarray(Y, dtype=np.float32), np.asarray(groups),
+                   np.asarray(objects), np.asarray(augmented), list(settings["scoops"]), settings["hand"], settings)

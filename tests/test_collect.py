@@ -1,0 +1,71 @@
+"""The selector's data: entries, labels, augmentation, the file format, resuming."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from scoop_gym.agents.selector.collect import CollectSettings, augmented_grids, collect, make_entries
+from scoop_gym.agents.selector.data import ENTRIES_FILE, load_dataset, pack_grid, read_entries, unpack_grid
+from scoop_gym.objects import resolve_objects
+
+
+def test_pack_round_trip():
+    grid = (np.random.default_rng(0).random((32, 32, 32)) < 0.1).astype(np.uint8)
+    np.testing.assert_array_equal(unpack_grid(pack_grid(grid), 32), grid)
+    with pytest.raises(ValueError, match="cells"):
+        unpack_grid(pack_grid(grid[:4]), 32)
+
+
+def test_entries_are_seeded_per_object():
+    objects = resolve_objects("drink_can,tea_box")
+    entries = make_entries(objects, 3, seed=2)
+    assert [e.key for e in entries] == ["drink_can#0", "drink_can#1", "drink_can#2", "tea_box#0", "tea_box#1",
+                                        "tea_box#2"]
+    assert all(0 <= e.wall_angle < 2 * math.pi and 0 <= e.object_yaw < 2 * math.pi for e in entries)
+    alone = make_entries(resolve_objects("tea_box"), 3, seed=2)
+    assert [(e.wall_angle, e.seed) for e in alone] == [(e.wall_angle, e.seed) for e in entries[3:]]
+
+
+def test_collect_labels_every_scoop_and_resumes(tmp_path):
+    settings = CollectSettings(hand="softhand", scoops="none,2D", objects="drink_can,foam_ball",
+                               entries_per_object=1, trials=2, augment=1)
+    assert collect(settings, tmp_path, workers=1) == 2
+    rows = read_entries(tmp_path / ENTRIES_FILE)
+    assert {r["object"] for r in rows} == {"drink_can", "foam_ball"}
+    can = next(r for r in rows if r["object"] == "drink_can")
+    # The SoftHand holds the can with 2D and never without a scoop (docs/results.md: 100 % vs 0 %).
+    assert can["successes"] == [0, 2]
+    data = load_dataset(tmp_path)
+    assert data.X.shape == (4, 1, 32, 32, 32) and data.Y.shape == (4, 2)
+    assert data.scoops == ["none", "2D"] and data.hand == "softhand"
+    assert data.groups.tolist() == [0, 0, 1, 1] and data.augmented.tolist() == [False, True, False, True]
+    assert set(np.unique(data.X)) <= {0.0, 1.0} and np.all((data.Y >= 0) & (data.Y <= 1))
+    size = (tmp_path / ENTRIES_FILE).stat().st_size
+    assert collect(settings, tmp_path, workers=1) == 2  # resumed: nothing measured again
+    assert (tmp_path / ENTRIES_FILE).stat().st_size == size
+    with pytest.raises(ValueError, match="other settings"):
+        collect(CollectSettings(hand="softhand", scoops="none", objects="drink_can", entries_per_object=1,
+                                trials=2, augment=1), tmp_path)
+
+
+def test_augmented_grids_move_the_scene_a_little():
+    import gymnasium as gym
+
+    env = gym.make("ScoopGrasp-v0", hand="ssg", object="tea_box", wall_angle=0.3, obs_mode="voxel")
+    try:
+        obs, _ = env.reset(seed=1)
+        view = env.unwrapped.last_view
+    finally:
+        env.close()
+    np.testing.assert_array_equal(view.grid, obs["voxels"][0])
+    copies = augmented_grids(view, 3, np.random.default_rng(0))
+    base = view.grid.astype(bool)
+    for grid in copies:
+        g = grid.astype(bool)
+        assert not np.array_equal(g, base)
+        assert 0.7 < g.sum() / base.sum() < 1.3  # the same scene, turned and shifted slightly
+        iou = (g & base).sum() / (g | base).sum()
+        assert 0.2 < iou < 1.0
