@@ -6,6 +6,7 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 * ``design`` — a designed scoop per object–wall pair (GA on GII), resumable.
 * ``fidelity`` — rank correlation of the quasi-static objective with dynamic success.
 * ``collect`` — voxel grids of random scenes labelled with every scoop's success rate (selector data).
+* ``train-selector`` — the VoxNet-style CNN on a collected dataset; ``select`` — its scoop per object.
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
@@ -25,7 +26,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from scoop_gym.atomic import atomic_write_json
+from scoop_gym.atomic import atomic_write_bytes, atomic_write_json
 
 PROG = "scoop-gym"
 EXIT_USAGE = 2  # argparse's status for bad arguments; used for every bad name or value
@@ -267,6 +268,115 @@ def cmd_collect(args: argparse.Namespace) -> int:
                                trials=args.trials, augment=args.augment, seed=args.seed)
     n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True)
     print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}")
+    return 0
+
+
+# -- train-selector / select ------------------------------------------------------------------------
+def _add_train_selector(sub) -> None:
+    p = sub.add_parser("train-selector", help="train the VoxNet-style CNN that predicts each scoop's success",
+                       description="Fit the 3-D CNN of SPEC §2 (sigmoid outputs, BCE, Adam) to a collected "
+                                   "dataset; a seeded validation split of whole scenes drives early stopping. "
+                                   "Writes the checkpoint (weights_only-loadable) and a learning-curve PNG.")
+    p.add_argument("data", metavar="DATA", help="dataset folder written by scoop-gym collect")
+    p.add_argument("--out", required=True, help="checkpoint path, e.g. runs/ssg/selector.pt")
+    p.add_argument("--seed", type=int, default=0, help="seed of split, shuffles and weights (default: 0)")
+    p.add_argument("--epochs", type=int, default=200, help="most epochs (default: 200; early stopping ends sooner)")
+    p.add_argument("--patience", type=int, default=15, help="epochs without a better validation loss (default: 15)")
+    p.add_argument("--batch-size", type=int, default=32, help="grids per Adam step (default: 32)")
+    p.add_argument("--lr", type=float, default=1e-3, help="Adam learning rate (default: 0.001)")
+    p.add_argument("--val-fraction", type=float, default=0.2, help="share of scenes held out (default: 0.2)")
+    p.set_defaults(func=cmd_train_selector)
+
+
+def cmd_train_selector(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.selector.data import load_dataset
+    from scoop_gym.agents.selector.train import fit_report, save_checkpoint, train_selector
+
+    for name in ("--epochs", "--patience", "--batch-size"):
+        _check_positive(name, getattr(args, name[2:].replace("-", "_")))
+    data = load_dataset(args.data)
+    result = train_selector(data.X, data.Y, groups=data.groups, seed=args.seed, epochs=args.epochs,
+                            batch_size=args.batch_size, lr=args.lr, val_fraction=args.val_fraction,
+                            patience=args.patience, progress=True)
+    meta = result.meta(scoop_names=data.scoops, hand=data.hand, dataset=str(args.data),
+                       catalog=data.settings.get("catalog"), scenes=int(data.groups.max()) + 1)
+    out = save_checkpoint(args.out, result.model, meta)
+    curve = Path(out).with_suffix(".png")
+    atomic_write_bytes(curve, _learning_curve(result.history, data.hand))
+    print(fit_report(result))
+    print(f"-> {out} (learning curve: {curve})")
+    return 0
+
+
+def _learning_curve(history: dict, hand: str) -> bytes:
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5, 3.2))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    epochs = range(1, len(history["train_loss"]) + 1)
+    ax.plot(epochs, history["train_loss"], label="train")
+    ax.plot(epochs, history["val_loss"], label="validation")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("binary cross-entropy")
+    ax.set_title(f"{hand} selector")
+    ax.legend()
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
+
+
+def _add_select(sub) -> None:
+    p = sub.add_parser("select", help="pick the scoop for objects with a trained selector",
+                       description="For SCENES random scenes per object (wall direction and object yaw drawn "
+                                   "from SEED), look with the depth camera, predict every scoop's success and "
+                                   "print the best; rows go to OUT as JSON.")
+    p.add_argument("--model", required=True, help="checkpoint from scoop-gym train-selector")
+    p.add_argument("--objects", required=True, help="set name, comma list or YAML of objects")
+    p.add_argument("--hand", default=None, help="check that the model is for this hand")
+    p.add_argument("--scenes", type=int, default=1, help="scenes per object (default: 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
+    p.add_argument("--out", default=None, help="JSON rows (default: next to the model, select.json)")
+    p.set_defaults(func=cmd_select)
+
+
+def cmd_select(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.selector.collect import make_entries
+    from scoop_gym.agents.selector.predict import select
+    from scoop_gym.agents.selector.train import load_checkpoint
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+    from scoop_gym.objects import resolve_objects
+
+    _check_positive("--scenes", args.scenes)
+    model, meta = load_checkpoint(args.model)
+    hand, names = meta.get("hand"), meta.get("scoop_names")
+    if hand is None or names is None:
+        raise ValueError(f"{args.model} does not say which hand and scoops it predicts for")
+    if args.hand is not None and args.hand.strip().lower() != hand:
+        raise ValueError(f"{args.model} is a {hand} selector, not {args.hand}")
+    env = ScoopGraspEnv(hand=hand, scoop=None, obs_mode="voxel")
+    rows = []
+    try:
+        for entry in make_entries(resolve_objects(args.objects), args.scenes, args.seed):
+            obs, _ = env.reset(seed=entry.seed, options={"object": entry.obj, "wall_angle": entry.wall_angle,
+                                                         "object_yaw": entry.object_yaw})
+            best, rates = select(model, obs["voxels"], names)[0]
+            rows.append({"object": entry.obj.name, "scene": entry.key, "wall_angle": entry.wall_angle,
+                         "object_yaw": entry.object_yaw, "seed": entry.seed, "selected": best,
+                         "predicted": rates})
+    finally:
+        env.close()
+    width = max(len(r["scene"]) for r in rows)
+    print(f"{'scene':<{width}} selected " + " ".join(f"{n:>8}" for n in names))
+    for r in rows:
+        print(f"{r['scene']:<{width}} {r['selected']:>8} " + " ".join(f"{r['predicted'][n]:>8.0%}" for n in names))
+    out = Path(args.out) if args.out else Path(args.model).with_name("select.json")
+    atomic_write_json(out, rows)
+    print(f"-> {out}")
     return 0
 
 
@@ -584,7 +694,8 @@ def cmd_cluster(args: argparse.Namespace) -> int:
 # -- entry point ------------------------------------------------------------------------------------
 # Each subcommand registers its parser here; add new ones to this list.
 SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_design, _add_cluster,
-                                                  _add_fidelity, _add_collect, _add_demo, _add_export_stl, _add_bench,
+                                                  _add_fidelity, _add_collect, _add_train_selector,
+                                                  _add_select, _add_demo, _add_export_stl, _add_bench,
                                                   _add_validate)
 
 

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-
 from scoop_gym.agents.selector.collect import CollectSettings, augmented_grids, collect, make_entries
 from scoop_gym.agents.selector.data import ENTRIES_FILE, load_dataset, pack_grid, read_entries, unpack_grid
+
 from scoop_gym.objects import resolve_objects
 
 
@@ -69,3 +69,28 @@ def test_augmented_grids_move_the_scene_a_little():
         assert 0.7 < g.sum() / base.sum() < 1.3  # the same scene, turned and shifted slightly
         iou = (g & base).sum() / (g | base).sum()
         assert 0.2 < iou < 1.0
+
+
+def test_collect_train_select_from_the_command_line(tmp_path, capsys):
+    import json
+
+    from scoop_gym.agents.selector.train import load_checkpoint
+    from scoop_gym.cli import main
+
+    data, model = tmp_path / "data", tmp_path / "selector.pt"
+    assert main(["collect", "--hand", "ssg", "--scoops", "OS,1A", "--objects", "drink_can,large_box",
+                 "--entries", "2", "--trials", "1", "--augment", "1", "--workers", "1", "--out", str(data)]) == 0
+    assert main(["train-selector", str(data), "--out", str(model), "--epochs", "3", "--batch-size", "4"]) == 0
+    _, meta = load_checkpoint(model)  # weights_only=True inside
+    assert meta["hand"] == "ssg" and meta["scoop_names"] == ["OS", "1A"] and meta["scenes"] == 4
+    assert model.with_suffix(".png").read_bytes()[:4] == b"\x89PNG"
+    out = tmp_path / "select.json"
+    assert main(["select", "--model", str(model), "--objects", "tea_box", "--scenes", "2", "--out", str(out)]) == 0
+    rows = json.loads(out.read_text())
+    assert [r["object"] for r in rows] == ["tea_box", "tea_box"]
+    for r in rows:
+        assert r["selected"] in ("OS", "1A") and set(r["predicted"]) == {"OS", "1A"}
+        assert r["predicted"][r["selected"]] == max(r["predicted"].values())
+        assert all(0.0 <= v <= 1.0 for v in r["predicted"].values())
+    assert "tea_box#0" in capsys.readouterr().out
+    assert main(["select", "--model", str(model), "--objects", "tea_box", "--hand", "softhand"]) == 2
