@@ -75,6 +75,7 @@ def test_collect_train_select_from_the_command_line(tmp_path, capsys):
     import json
 
     from scoop_gym.agents.selector.train import load_checkpoint
+
     from scoop_gym.cli import main
 
     data, model = tmp_path / "data", tmp_path / "selector.pt"
