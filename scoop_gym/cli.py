@@ -6,7 +6,8 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 * ``design`` — a designed scoop per object–wall pair (GA on GII), resumable.
 * ``fidelity`` — rank correlation of the quasi-static objective with dynamic success.
 * ``collect`` — voxel grids of random scenes labelled with every scoop's success rate (selector data).
-* ``train-selector`` — the VoxNet-style CNN on a collected dataset; ``select`` — its scoop per object.
+* ``train-selector`` — the VoxNet-style CNN on a collected dataset; ``select`` — its scoop per object;
+  ``evaluate-selector`` — its picks on new scenes against random, best-on-average, nearest-neighbour, oracle.
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
@@ -380,6 +381,37 @@ def cmd_select(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_evaluate_selector(sub) -> None:
+    p = sub.add_parser("evaluate-selector", help="score a selector's picks on new scenes against baselines",
+                       description="On the scenes of TEST (a collected dataset, e.g. of the novel objects), "
+                                   "compare the CNN's pick with random, best-on-average, nearest neighbour on "
+                                   "object dimensions and the oracle: top-1 agreement, regret, success.")
+    p.add_argument("--model", required=True, help="checkpoint from scoop-gym train-selector")
+    p.add_argument("--train", required=True, help="the dataset the selector was trained on")
+    p.add_argument("--test", required=True, help="a dataset of new scenes, same hand and scoops")
+    p.add_argument("--out", default=None, help="output folder (default: TEST/selection)")
+    p.set_defaults(func=cmd_evaluate_selector)
+
+
+def cmd_evaluate_selector(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.selector.data import load_dataset
+    from scoop_gym.agents.selector.evaluate import evaluate_selection, report
+    from scoop_gym.agents.selector.train import load_checkpoint
+    from scoop_gym.atomic import atomic_write_text
+
+    model, meta = load_checkpoint(args.model)
+    train, test = load_dataset(args.train), load_dataset(args.test)
+    if meta.get("scoop_names") != test.scoops:
+        raise ValueError(f"{args.model} predicts {meta.get('scoop_names')}, the test data has {test.scoops}")
+    result = evaluate_selection(model, train, test)
+    out = Path(args.out) if args.out else Path(args.test) / "selection"
+    atomic_write_json(out / "selection.json", result)
+    atomic_write_text(out / "selection.md", report(result))
+    print(report(result))
+    print(f"-> {out}")
+    return 0
+
+
 # -- fidelity ---------------------------------------------------------------------------------------
 def _add_fidelity(sub) -> None:
     p = sub.add_parser("fidelity", help="measure how well the quasi-static objective predicts dynamic success",
@@ -693,10 +725,10 @@ def cmd_cluster(args: argparse.Namespace) -> int:
 
 # -- entry point ------------------------------------------------------------------------------------
 # Each subcommand registers its parser here; add new ones to this list.
-SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (_add_evaluate, _add_design, _add_cluster,
-                                                  _add_fidelity, _add_collect, _add_train_selector,
-                                                  _add_select, _add_demo, _add_export_stl, _add_bench,
-                                                  _add_validate)
+SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (
+    _add_evaluate, _add_design, _add_cluster, _add_fidelity, _add_collect, _add_train_selector, _add_select,
+    _add_evaluate_selector, _add_demo, _add_export_stl, _add_bench, _add_validate,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -66,7 +66,7 @@ def _tube_mesh_file(path):
 
 
 def test_builtin_sets_have_the_spec_composition():
-    assert set(builtin_sets()) == {"training", "design"}
+    assert set(builtin_sets()) == {"training", "design", "novel"}
     assert len(TRAINING) == 10
     shapes = [s.shape for s in TRAINING]
     assert shapes.count("sphere") == 2 and shapes.count("box") == 2

@@ -64,6 +64,8 @@ class Dataset:
         groups: ``(n,)`` scene index of each grid (augmented copies share their scene's): split by it.
         objects: ``(n,)`` object name of each grid.
         augmented: ``(n,)`` whether a grid is an augmented copy.
+        wall_angles: ``(n,)`` γc of each grid's scene, rad.
+        object_yaws: ``(n,)`` ψ of each grid's scene, rad.
         scoops: the scoop names.
         hand: the hand.
         settings: ``dataset.json``.
@@ -74,6 +76,8 @@ class Dataset:
     groups: np.ndarray
     objects: np.ndarray
     augmented: np.ndarray
+    wall_angles: np.ndarray
+    object_yaws: np.ndarray
     scoops: list[str]
     hand: str
     settings: dict
@@ -90,7 +94,7 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     rows = read_entries(folder / ENTRIES_FILE)
     if not rows:
         raise ValueError(f"{folder}: no entries yet")
-    X, Y, groups, objects, augmented = [], [], [], [], []
+    X, Y, groups, objects, augmented, walls, yaws = [], [], [], [], [], [], []
     for g, row in enumerate(rows):
         label = np.asarray(row["successes"], dtype=np.float32) / float(row["trials"])
         for i, text in enumerate(row["grids"]):
@@ -99,5 +103,8 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
             groups.append(g)
             objects.append(row["object"])
             augmented.append(i > 0)
+            walls.append(row["wall_angle"])
+            yaws.append(row["object_yaw"])
     return Dataset(np.asarray(X, dtype=np.float32)[:, None], np.asarray(Y, dtype=np.float32), np.asarray(groups),
-                   np.asarray(objects), np.asarray(augmented), list(settings["scoops"]), settings["hand"], settings)
+                   np.asarray(objects), np.asarray(augmented), np.asarray(walls), np.asarray(yaws),
+                   list(settings["scoops"]), settings["hand"], settings)

@@ -27,8 +27,9 @@ from scoop_gym.atomic import atomic_write_text
 from scoop_gym.objects.geometry import MESH_SUFFIXES
 from scoop_gym.objects.spec import ObjectSpec
 
-BUILTIN_SET_NAMES = ("training", "design")
-"""Built-in sets: the 10 selector-training objects (SPEC section 2) and ~50 YCB-like design objects."""
+BUILTIN_SET_NAMES = ("training", "design", "novel")
+"""Built-in sets: the 10 selector-training objects (SPEC section 2), ~50 YCB-like design objects, and 10 novel
+objects in neither, for the selection experiments."""
 
 DEFAULT_MESH_MASS = 0.2
 """Mass given to an object made from a bare mesh file, kg."""

@@ -1,0 +1,105 @@
+"""How well does a selector pick scoops on scenes it never saw? Against random, best-on-average, nearest
+neighbour on object dimensions, and the oracle.
+
+Both datasets come from ``scoop-gym collect`` with the same hand and scoops: ``train`` is what the selector
+learned from, ``test`` holds the new scenes (e.g. the ``novel`` objects), each labelled with every scoop's
+measured success rate. On each test scene (its un-augmented grid):
+
+* the **oracle** picks a scoop with the best measured rate;
+* the **selector** picks the scoop the CNN rates highest;
+* **best on average** always picks the scoop with the best mean rate over the training scenes;
+* **nearest neighbour** picks the best scoop of the training scene whose object is closest in
+  (height, depth toward the wall, breadth along it), each standardized over the training scenes (ties broken
+  toward the scoop that is better on average);
+* **random** picks uniformly (its expected value is reported).
+
+Per method: top-1 agreement with the oracle (a pick that ties the best counts), mean regret (best rate minus the
+picked scoop's rate) and mean success (the picked scoop's rate).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scoop_gym.objects import ObjectSpec, get_object
+
+from .data import Dataset
+
+
+def scene_features(obj: ObjectSpec, wall_angle: float, object_yaw: float) -> np.ndarray:
+    """(height, depth toward the wall, breadth along it) of an object in a scene, m."""
+    c, s = math.cos(object_yaw), math.sin(object_yaw)
+    hull = obj.hull_points()
+    xy = hull[:, :2] @ np.array([[c, s], [-s, c]])
+    u = np.array([math.cos(wall_angle), math.sin(wall_angle)])
+    v = np.array([-u[1], u[0]])
+    return np.array([obj.height, np.ptp(xy @ u), np.ptp(xy @ v)])
+
+
+def _scenes(data: Dataset, objects: dict[str, ObjectSpec] | None):
+    """Un-augmented rows: labels (m, N), features (m, 3), grids (m, 1, G, G, G), object names."""
+    keep = ~data.augmented
+    names = data.objects[keep]
+    lookup = objects or {}
+    specs = [lookup[n] if n in lookup else get_object(n) for n in names]
+    feats = np.array([scene_features(o, w, y) for o, w, y in
+                      zip(specs, data.wall_angles[keep], data.object_yaws[keep], strict=True)])
+    return data.Y[keep], feats, data.X[keep], names
+
+
+def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, ObjectSpec] | None = None) -> dict:
+    """Agreement, regret and success of the selector and the baselines on the test scenes (see module doc)."""
+    from .predict import predict
+
+    if train.scoops != test.scoops or train.hand != test.hand:
+        raise ValueError(f"train and test datasets differ: {train.hand} {train.scoops} vs {test.hand} "
+                         f"{test.scoops}")
+    Y_train, F_train, _, _ = _scenes(train, objects)
+    Y, F, X, names = _scenes(test, objects)
+    best = Y.max(axis=1)
+    scale = F_train.std(axis=0)
+    scale[scale == 0] = 1.0
+    nearest = np.argmin((((F[:, None, :] - F_train[None]) / scale) ** 2).sum(-1), axis=1)
+    picks = {
+        "selector (CNN)": predict(model, X).argmax(axis=1),
+        "best on average": np.full(len(Y), int(Y_train.mean(axis=0).argmax())),
+        # Ties (common: every scoop succeeds) break toward the scoop that is better on average.
+        "nearest neighbour": (Y_train[nearest] + 1e-6 * Y_train.mean(axis=0)).argmax(axis=1),
+        "oracle": Y.argmax(axis=1),
+    }
+    rows = {}
+    for method, pick in picks.items():
+        rate = Y[np.arange(len(Y)), pick]
+        rows[method] = {"agreement": float(np.mean(rate >= best - 1e-9)), "regret": float(np.mean(best - rate)),
+                        "success": float(np.mean(rate)), "picks": {s: int((pick == j).sum())
+                                                                    for j, s in enumerate(test.scoops)}}
+    ties = Y >= best[:, None] - 1e-9
+    rows["random"] = {"agreement": float(ties.mean(axis=1).mean()), "regret": float((best - Y.mean(axis=1)).mean()),
+                      "success": float(Y.mean()), "picks": None}
+    per_object = {}
+    for name in dict.fromkeys(names):
+        m = names == name
+        per_object[str(name)] = {"scenes": int(m.sum()), "oracle": float(best[m].mean()),
+                                 "selector": float(Y[m, picks["selector (CNN)"][m]].mean()),
+                                 "rates": {s: float(Y[m, j].mean()) for j, s in enumerate(test.scoops)}}
+    return {"hand": test.hand, "scoops": test.scoops, "test_scenes": int(len(Y)), "train_scenes": int(len(Y_train)),
+            "scenes_where_scoops_differ": int((~ties).any(axis=1).sum()), "methods": rows, "per_object": per_object}
+
+
+def report(result: dict) -> str:
+    """The result as Markdown."""
+    lines = [f"# Scoop selection on new scenes — {result['hand']}", "",
+             f"{result['test_scenes']} test scenes ({result['scenes_where_scoops_differ']} where the scoops' "
+             f"measured rates differ), selector trained on {result['train_scenes']} scenes; scoops "
+             f"{', '.join(result['scoops'])}.", "",
+             "| method | top-1 agreement with the oracle | mean regret | mean success |", "|---|---|---|---|"]
+    for method, r in result["methods"].items():
+        lines.append(f"| {method} | {r['agreement']:.0%} | {r['regret']:.3f} | {r['success']:.0%} |")
+    lines += ["", "| object | scenes | oracle | selector | " + " | ".join(result["scoops"]) + " |",
+              "|---|---|---|---|" + "---|" * len(result["scoops"])]
+    for name, r in result["per_object"].items():
+        lines.append(f"| {name} | {r['scenes']} | {r['oracle']:.0%} | {r['selector']:.0%} | "
+                     + " | ".join(f"{r['rates'][s]:.0%}" for s in result["scoops"]) + " |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,45 @@
+"""Selection metrics against hand-computed values."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scoop_gym.agents.selector import evaluate as ev
+from scoop_gym.agents.selector.data import Dataset
+
+
+def _data(objects, Y, augmented=None):
+    n = len(objects)
+    aug = np.zeros(n, bool) if augmented is None else np.asarray(augmented)
+    return Dataset(X=np.zeros((n, 1, 32, 32, 32), np.float32), Y=np.asarray(Y, np.float32),
+                   groups=np.arange(n), objects=np.asarray(objects), augmented=aug, wall_angles=np.zeros(n),
+                   object_yaws=np.zeros(n), scoops=["A", "B"], hand="ssg", settings={})
+
+
+def test_metrics_of_every_method(monkeypatch):
+    # Training: the small can prefers A, the big box B; B is better on average.
+    train = _data(["drink_can", "large_box", "large_box"], [[1.0, 0.0], [0.0, 1.0], [0.2, 0.8]])
+    # Test: a can-like scene (A best) and a box-like one (B best); the augmented row is ignored.
+    test = _data(["pringles_standing", "tea_box", "tea_box"], [[0.8, 0.2], [0.4, 0.6], [0.0, 0.0]],
+                 augmented=[False, False, True])
+    monkeypatch.setattr("scoop_gym.agents.selector.predict.predict",
+                        lambda model, X: np.array([[0.9, 0.1], [0.9, 0.1]]))  # a "selector" that always says A
+    r = ev.evaluate_selection(None, train, test)
+    m = r["methods"]
+    assert r["test_scenes"] == 2 and r["train_scenes"] == 3
+    assert m["oracle"] == {"agreement": 1.0, "regret": 0.0, "success": pytest.approx(0.7), "picks": {"A": 1, "B": 1}}
+    assert m["selector (CNN)"]["agreement"] == 0.5 and m["selector (CNN)"]["regret"] == pytest.approx(0.1)
+    assert m["best on average"]["picks"] == {"A": 0, "B": 2}  # B: mean 0.6 against 0.4
+    assert m["best on average"]["regret"] == pytest.approx(0.3)  # 0.8 - 0.2 on the can scene
+    # Nearest neighbour: the tall chips can is nearest the can (A), the tea box nearest the large box (B).
+    assert m["nearest neighbour"]["picks"] == {"A": 1, "B": 1} and m["nearest neighbour"]["regret"] == 0.0
+    assert m["random"]["success"] == pytest.approx(0.5) and m["random"]["regret"] == pytest.approx(0.2)
+    assert "| oracle | 100% |" in ev.report(r)
+
+
+def test_mismatched_datasets_are_refused():
+    a = _data(["drink_can"], [[1.0, 0.0]])
+    b = Dataset(**{**a.__dict__, "scoops": ["A", "C"]})
+    with pytest.raises(ValueError, match="differ"):
+        ev.evaluate_selection(None, a, b)
