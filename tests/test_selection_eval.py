@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from scoop_gym.agents.selector import evaluate as ev
 from scoop_gym.agents.selector.data import Dataset
 
