@@ -389,6 +389,9 @@ def _add_evaluate_selector(sub) -> None:
     p.add_argument("--model", required=True, help="checkpoint from scoop-gym train-selector")
     p.add_argument("--train", required=True, help="the dataset the selector was trained on")
     p.add_argument("--test", required=True, help="a dataset of new scenes, same hand and scoops")
+    p.add_argument("--reference", default=None,
+                   help="compare the selected scoop with this one (default: the hand's original, OS on the SSG, "
+                        "or none on the SoftHand, when the catalog has it)")
     p.add_argument("--out", default=None, help="output folder (default: TEST/selection)")
     p.set_defaults(func=cmd_evaluate_selector)
 
@@ -403,7 +406,10 @@ def cmd_evaluate_selector(args: argparse.Namespace) -> int:
     train, test = load_dataset(args.train), load_dataset(args.test)
     if meta.get("scoop_names") != test.scoops:
         raise ValueError(f"{args.model} predicts {meta.get('scoop_names')}, the test data has {test.scoops}")
-    result = evaluate_selection(model, train, test)
+    reference = args.reference
+    if reference is None:
+        reference = next((s for s in ("OS", "none") if s in test.scoops), None)
+    result = evaluate_selection(model, train, test, reference=reference)
     out = Path(args.out) if args.out else Path(args.test) / "selection"
     atomic_write_json(out / "selection.json", result)
     atomic_write_text(out / "selection.md", report(result))

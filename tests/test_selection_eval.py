@@ -35,6 +35,14 @@ def test_metrics_of_every_method(monkeypatch):
     assert m["nearest neighbour"]["picks"] == {"A": 1, "B": 1} and m["nearest neighbour"]["regret"] == 0.0
     assert m["random"]["success"] == pytest.approx(0.5) and m["random"]["regret"] == pytest.approx(0.2)
     assert "| oracle | 100% |" in ev.report(r)
+    test.settings["trials"] = 5
+    vs = ev.evaluate_selection(None, train, test, reference="B")["versus_reference"]
+    assert vs["trials"] == 10  # 2 scenes x 5 trials
+    assert vs["selected"]["success"] == pytest.approx(0.6) and vs["reference_scoop"]["success"] == pytest.approx(0.4)
+    lo, hi = vs["selected"]["ci95"]
+    assert lo < 0.6 < hi and (lo, hi) == pytest.approx(ev.wilson(6, 10))
+    with pytest.raises(ValueError, match="reference"):
+        ev.evaluate_selection(None, train, test, reference="OS")
 
 
 def test_mismatched_datasets_are_refused():

@@ -49,8 +49,23 @@ def _scenes(data: Dataset, objects: dict[str, ObjectSpec] | None):
     return data.Y[keep], feats, data.X[keep], names
 
 
-def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, ObjectSpec] | None = None) -> dict:
-    """Agreement, regret and success of the selector and the baselines on the test scenes (see module doc)."""
+def wilson(k: float, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate k/n."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (centre - half, centre + half)
+
+
+def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, ObjectSpec] | None = None,
+                       reference: str | None = None) -> dict:
+    """Agreement, regret and success of the selector and the baselines on the test scenes (see module doc).
+
+    ``reference``: a scoop of the catalog (the original scoop ``OS``, or ``none``) that the selected scoop is
+    compared with, per object and overall, with 95 % Wilson intervals over the test trials.
+    """
     from .predict import predict
 
     if train.scoops != test.scoops or train.hand != test.hand:
@@ -84,8 +99,23 @@ def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, 
         per_object[str(name)] = {"scenes": int(m.sum()), "oracle": float(best[m].mean()),
                                  "selector": float(Y[m, picks["selector (CNN)"][m]].mean()),
                                  "rates": {s: float(Y[m, j].mean()) for j, s in enumerate(test.scoops)}}
-    return {"hand": test.hand, "scoops": test.scoops, "test_scenes": int(len(Y)), "train_scenes": int(len(Y_train)),
-            "scenes_where_scoops_differ": int((~ties).any(axis=1).sum()), "methods": rows, "per_object": per_object}
+    result = {"hand": test.hand, "scoops": test.scoops, "test_scenes": int(len(Y)),
+              "train_scenes": int(len(Y_train)), "scenes_where_scoops_differ": int((~ties).any(axis=1).sum()),
+              "methods": rows, "per_object": per_object}
+    if reference is not None:
+        if reference not in test.scoops:
+            raise ValueError(f"reference scoop {reference!r} is not among the test scoops {test.scoops}")
+        trials = int(test.settings.get("trials", 1))
+        j = test.scoops.index(reference)
+        selected = Y[np.arange(len(Y)), picks["selector (CNN)"]]
+        n = len(Y) * trials
+        k_sel, k_ref = float(selected.sum() * trials), float(Y[:, j].sum() * trials)
+        result["versus_reference"] = {
+            "reference": reference, "trials": n,
+            "selected": {"success": k_sel / n, "ci95": wilson(k_sel, n)},
+            "reference_scoop": {"success": k_ref / n, "ci95": wilson(k_ref, n)},
+        }
+    return result
 
 
 def report(result: dict) -> str:
@@ -102,4 +132,10 @@ def report(result: dict) -> str:
     for name, r in result["per_object"].items():
         lines.append(f"| {name} | {r['scenes']} | {r['oracle']:.0%} | {r['selector']:.0%} | "
                      + " | ".join(f"{r['rates'][s]:.0%}" for s in result["scoops"]) + " |")
+    vs = result.get("versus_reference")
+    if vs:
+        sel, ref = vs["selected"], vs["reference_scoop"]
+        lines += ["", f"Selected scoop against {vs['reference']} over all {vs['trials']} test trials: "
+                      f"{sel['success']:.0%} [{sel['ci95'][0]:.0%}, {sel['ci95'][1]:.0%}] against "
+                      f"{ref['success']:.0%} [{ref['ci95'][0]:.0%}, {ref['ci95'][1]:.0%}] (95 % Wilson intervals)."]
     return "\n".join(lines) + "\n"
