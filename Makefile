@@ -26,10 +26,9 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 install: $(STAMP)
 
-# The main job (becomes `scoop-gym pipeline --quick`).
+# The main job: the whole method on small budgets (design, cluster, collect, train, select on novel objects).
 run: $(STAMP)
-	$(BIN)/scoop-gym evaluate --hand softhand --scoops none,2A,2B,2C,2D --objects training \
-		--trials 2 --seed 0 --workers 2 --out $(RUN_DIR)/results.json
+	$(BIN)/scoop-gym pipeline --quick --seed 0 --workers 2 --out $(RUN_DIR)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q $(PYTEST_ARGS)

@@ -8,6 +8,7 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 * ``collect`` — voxel grids of random scenes labelled with every scoop's success rate (selector data).
 * ``train-selector`` — the VoxNet-style CNN on a collected dataset; ``select`` — its scoop per object;
   ``evaluate-selector`` — its picks on new scenes against random, best-on-average, nearest-neighbour, oracle.
+* ``pipeline`` — the whole chain, design to selection on novel objects (``--quick``: a few minutes).
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
 * ``bench`` — throughput figures for this machine (SPEC §6).
@@ -291,7 +292,7 @@ def _add_train_selector(sub) -> None:
 
 def cmd_train_selector(args: argparse.Namespace) -> int:
     from scoop_gym.agents.selector.data import load_dataset
-    from scoop_gym.agents.selector.train import fit_report, save_checkpoint, train_selector
+    from scoop_gym.agents.selector.train import fit_report, learning_curve_png, save_checkpoint, train_selector
 
     for name in ("--epochs", "--patience", "--batch-size"):
         _check_positive(name, getattr(args, name[2:].replace("-", "_")))
@@ -303,32 +304,10 @@ def cmd_train_selector(args: argparse.Namespace) -> int:
                        catalog=data.settings.get("catalog"), scenes=int(data.groups.max()) + 1)
     out = save_checkpoint(args.out, result.model, meta)
     curve = Path(out).with_suffix(".png")
-    atomic_write_bytes(curve, _learning_curve(result.history, data.hand))
+    atomic_write_bytes(curve, learning_curve_png(result.history, f"{data.hand} selector"))
     print(fit_report(result))
     print(f"-> {out} (learning curve: {curve})")
     return 0
-
-
-def _learning_curve(history: dict, hand: str) -> bytes:
-    import io
-
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(5, 3.2))
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    epochs = range(1, len(history["train_loss"]) + 1)
-    ax.plot(epochs, history["train_loss"], label="train")
-    ax.plot(epochs, history["val_loss"], label="validation")
-    ax.set_xlabel("epoch")
-    ax.set_ylabel("binary cross-entropy")
-    ax.set_title(f"{hand} selector")
-    ax.legend()
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    return buf.getvalue()
 
 
 def _add_select(sub) -> None:
@@ -414,6 +393,35 @@ def cmd_evaluate_selector(args: argparse.Namespace) -> int:
     atomic_write_json(out / "selection.json", result)
     atomic_write_text(out / "selection.md", report(result))
     print(report(result))
+    print(f"-> {out}")
+    return 0
+
+
+# -- pipeline ---------------------------------------------------------------------------------------
+def _add_pipeline(sub) -> None:
+    p = sub.add_parser("pipeline", help="the whole method: design, cluster, collect, train, select on novel objects",
+                       description="Design scoops for object-wall pairs, cluster them into a catalog, collect "
+                                   "selector data, train the CNN, and score its picks on the novel objects "
+                                   "against the baselines and the original scoop; OUT/report.md sums it up. "
+                                   "--quick shrinks every budget to a few minutes on 2 cores. Resumes.")
+    p.add_argument("--hand", default="ssg", help="ssg or softhand (default: ssg)")
+    p.add_argument("--quick", action="store_true", help="small budgets: a few minutes on 2 cores")
+    p.add_argument("--seed", type=int, default=0, help="seed of every step (default: 0)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--out", default=None, help="run folder (default: runs/pipeline-HAND[-quick])")
+    p.set_defaults(func=cmd_pipeline)
+
+
+def cmd_pipeline(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.pipeline import run_pipeline
+    from scoop_gym.design import check_hand
+    from scoop_gym.trials import default_workers
+
+    hand = check_hand(args.hand)
+    _check_positive("--workers", args.workers)
+    out = Path(args.out) if args.out else Path("runs") / f"pipeline-{hand}{'-quick' if args.quick else ''}"
+    run_pipeline(hand, out, quick=args.quick, seed=args.seed, workers=args.workers or default_workers())
+    print((out / "report.md").read_text(encoding="utf-8"))
     print(f"-> {out}")
     return 0
 
@@ -733,7 +741,7 @@ def cmd_cluster(args: argparse.Namespace) -> int:
 # Each subcommand registers its parser here; add new ones to this list.
 SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (
     _add_evaluate, _add_design, _add_cluster, _add_fidelity, _add_collect, _add_train_selector, _add_select,
-    _add_evaluate_selector, _add_demo, _add_export_stl, _add_bench, _add_validate,
+    _add_evaluate_selector, _add_pipeline, _add_demo, _add_export_stl, _add_bench, _add_validate,
 )
 
 

@@ -486,3 +486,26 @@ def _check_meta(meta: Mapping[str, Any], n_scoops: int, grid_size: int) -> None:
     if names is not None and (not isinstance(names, list) or len(names) != n_scoops
                               or not all(isinstance(s, str) for s in names)):
         raise ValueError(f"meta scoop_names must be {n_scoops} strings, got {names!r}")
+
+
+def learning_curve_png(history: dict, title: str) -> bytes:
+    """Train and validation BCE per epoch, as PNG bytes."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5, 3.2))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    epochs = range(1, len(history["train_loss"]) + 1)
+    ax.plot(epochs, history["train_loss"], label="train")
+    ax.plot(epochs, history["val_loss"], label="validation")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("binary cross-entropy")
+    ax.set_title(title)
+    ax.legend()
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
