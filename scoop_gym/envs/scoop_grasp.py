@@ -107,7 +107,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     of these for that episode and the following ones without rebuilding the env.
 
     ## Version History
-    - v0: initial release.
+    - v0: initial release. Since then, without a version bump (no outcome of the built-in
+      training set changes): ``obs_mode="voxel"`` and ``object_yaw`` added; the
+      ``scoop_did_not_fit`` test allows the tip up to half the height of objects under 2 cm
+      (it used to ask for a tip below the table).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 40}
