@@ -95,3 +95,16 @@ def test_collect_train_select_from_the_command_line(tmp_path, capsys):
         assert all(0.0 <= v <= 1.0 for v in r["predicted"].values())
     assert "tea_box#0" in capsys.readouterr().out
     assert main(["select", "--model", str(model), "--objects", "tea_box", "--hand", "softhand"]) == 2
+
+
+def test_dataset_order_does_not_depend_on_the_order_entries_finished(tmp_path):
+    settings = CollectSettings(hand="ssg", scoops="OS", objects="drink_can,foam_ball", entries_per_object=2,
+                               trials=1, augment=0)
+    collect(settings, tmp_path / "a", workers=1)
+    lines = (tmp_path / "a" / ENTRIES_FILE).read_text().splitlines()
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "dataset.json").write_text((tmp_path / "a" / "dataset.json").read_text())
+    (tmp_path / "b" / ENTRIES_FILE).write_text("\n".join(reversed(lines)) + "\n")  # as a pool might finish
+    a, b = load_dataset(tmp_path / "a"), load_dataset(tmp_path / "b")
+    np.testing.assert_array_equal(a.X, b.X)
+    np.testing.assert_array_equal(a.objects, b.objects)

@@ -91,7 +91,8 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
         raise FileNotFoundError(f"no {SETTINGS_FILE} in dataset folder {str(folder)!r}")
     settings = json.loads(settings_path.read_text(encoding="utf-8"))
     size = int(settings["grid"]["size"])
-    rows = read_entries(folder / ENTRIES_FILE)
+    # Sorted by key: the file holds entries in the order the pool finished them, which varies from run to run.
+    rows = sorted(read_entries(folder / ENTRIES_FILE), key=lambda row: row["key"])
     if not rows:
         raise ValueError(f"{folder}: no entries yet")
     X, Y, groups, objects, augmented, walls, yaws = [], [], [], [], [], [], []
