@@ -232,3 +232,16 @@ def test_excluded_objects_are_left_out_of_the_catalog(tmp_path):
     assert held.result.n == kept.result.n - n_held_rows
     meta = json.loads((tmp_path / "held" / "catalog.json").read_text())["meta"]
     assert meta["excluded_objects"] == ["obj0", "obj3"] and meta["n_excluded"] == n_held_rows
+
+
+def test_row_order_does_not_change_the_catalog(tmp_path):
+    # A design pool appends rows in the order pairs finish; the catalog must not depend on it.
+    X = _blobs()
+    rows = [_row(x, i) for i, x in enumerate(X)]
+    for name, order in (("a", rows), ("b", rows[::-1])):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "designs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in order))
+    a = run_cluster(tmp_path / "a", out=tmp_path / "a" / "catalog")
+    b = run_cluster(tmp_path / "b", out=tmp_path / "b" / "catalog")
+    assert a.result.k == b.result.k
+    np.testing.assert_array_equal(a.result.means, b.result.means)

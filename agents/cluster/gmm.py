@@ -156,7 +156,7 @@ def cluster_designs(
     kmax: int = 8,
     seed: int = 0,
     covariance_type: str = "full",
-    n_init: int = 5,
+    n_init: int = 20,
     k: int | None = None,
 ) -> ClusterResult:
     """Fit Gaussian mixtures for ``K = 1 .. kmax`` to designs and keep the one with the lowest BIC.

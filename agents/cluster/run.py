@@ -75,6 +75,14 @@ def _feasible(value: Any, where: str) -> bool:
     raise ValueError(f"{where}: 'feasible' must be true or false, got {value!r}")
 
 
+def _sort_key(value: str) -> tuple:
+    """Numbers before text, numbers by value: pair indices sort as 0, 1, 2, ..., 10."""
+    try:
+        return (0, float(value), "")
+    except ValueError:
+        return (1, 0.0, value)
+
+
 def read_designs(run_dir: str | os.PathLike[str], exclude: Sequence[str] = ()) -> DesignRows:
     """Read ``RUN/designs.jsonl`` and keep the feasible designs.
 
@@ -141,7 +149,10 @@ def read_designs(run_dir: str | os.PathLike[str], exclude: Sequence[str] = ()) -
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                     raise ValueError(f"{where}: {key} must be a finite number (SI), got {v!r}")
                 vec.append(float(v))
-            feasible_rows.append(vec)
+            feasible_rows.append((str(row.get("index", row.get("pair", lineno))), lineno, vec))
+    # The pool appends rows in the order pairs finish, which varies from run to run; EM's k-means start
+    # depends on the row order, so sort by the pair's index (then line) to cluster the same data the same way.
+    feasible_rows = [vec for _, _, vec in sorted(feasible_rows, key=lambda t: (_sort_key(t[0]), t[1]))]
     if len(hands) > 1:
         seen = ", ".join(f"{h!r} (first on line {n})" for h, n in hands.items())
         raise ValueError(f"{path}: rows name different hands: {seen}; cluster one hand at a time")
@@ -233,7 +244,7 @@ def run_cluster(
     covariance_type: str = "full",
     k: int | None = None,
     prefix: str | None = None,
-    n_init: int = 5,
+    n_init: int = 20,
     exclude: Sequence[str] = (),
 ) -> ClusterRun:
     """Cluster the feasible designs of a run and write the scoop catalog, STLs, figures and table.
