@@ -377,7 +377,7 @@ def _add_evaluate_selector(sub) -> None:
 
 def cmd_evaluate_selector(args: argparse.Namespace) -> int:
     from scoop_gym.agents.selector.data import load_dataset
-    from scoop_gym.agents.selector.evaluate import evaluate_selection, report
+    from scoop_gym.agents.selector.evaluate import evaluate_selection, plot_png, report
     from scoop_gym.agents.selector.train import load_checkpoint
     from scoop_gym.atomic import atomic_write_text
 
@@ -392,6 +392,7 @@ def cmd_evaluate_selector(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(args.test) / "selection"
     atomic_write_json(out / "selection.json", result)
     atomic_write_text(out / "selection.md", report(result))
+    atomic_write_bytes(out / "selection.png", plot_png(result))
     print(report(result))
     print(f"-> {out}")
     return 0

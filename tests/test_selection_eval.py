@@ -35,6 +35,10 @@ def test_metrics_of_every_method(monkeypatch):
     assert m["nearest neighbour"]["picks"] == {"A": 1, "B": 1} and m["nearest neighbour"]["regret"] == 0.0
     assert m["random"]["success"] == pytest.approx(0.5) and m["random"]["regret"] == pytest.approx(0.2)
     assert "| oracle | 100% |" in ev.report(r)
+    can, box = r["per_object"]["pringles_standing"], r["per_object"]["tea_box"]
+    assert can["predicted"] == pytest.approx({"A": 0.9, "B": 0.1})
+    assert can["top_pick_succeeds_most"] and not box["top_pick_succeeds_most"]  # A is best on the can only
+    assert ev.plot_png(r)[:4] == b"\x89PNG"
     test.settings["trials"] = 5
     vs = ev.evaluate_selection(None, train, test, reference="B")["versus_reference"]
     assert vs["trials"] == 10  # 2 scenes x 5 trials

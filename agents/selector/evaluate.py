@@ -77,8 +77,9 @@ def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, 
     scale = F_train.std(axis=0)
     scale[scale == 0] = 1.0
     nearest = np.argmin((((F[:, None, :] - F_train[None]) / scale) ** 2).sum(-1), axis=1)
+    predicted = predict(model, X)
     picks = {
-        "selector (CNN)": predict(model, X).argmax(axis=1),
+        "selector (CNN)": predicted.argmax(axis=1),
         "best on average": np.full(len(Y), int(Y_train.mean(axis=0).argmax())),
         # Ties (common: every scoop succeeds) break toward the scoop that is better on average.
         "nearest neighbour": (Y_train[nearest] + 1e-6 * Y_train.mean(axis=0)).argmax(axis=1),
@@ -98,7 +99,10 @@ def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, 
         m = names == name
         per_object[str(name)] = {"scenes": int(m.sum()), "oracle": float(best[m].mean()),
                                  "selector": float(Y[m, picks["selector (CNN)"][m]].mean()),
-                                 "rates": {s: float(Y[m, j].mean()) for j, s in enumerate(test.scoops)}}
+                                 "rates": {s: float(Y[m, j].mean()) for j, s in enumerate(test.scoops)},
+                                 "predicted": {s: float(predicted[m, j].mean()) for j, s in enumerate(test.scoops)},
+                                 "top_pick_succeeds_most": bool(Y[m, int(predicted[m].mean(axis=0).argmax())].mean()
+                                                                >= Y[m].mean(axis=0).max() - 1e-9)}
     result = {"hand": test.hand, "scoops": test.scoops, "test_scenes": int(len(Y)),
               "train_scenes": int(len(Y_train)), "scenes_where_scoops_differ": int((~ties).any(axis=1).sum()),
               "methods": rows, "per_object": per_object}
@@ -118,6 +122,38 @@ def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, 
     return result
 
 
+def plot_png(result: dict) -> bytes:
+    """Measured against predicted success per scoop, one panel per test object (the source's Exp 1 view)."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    objects = list(result["per_object"])
+    scoops = result["scoops"]
+    cols = min(5, len(objects))
+    rows = math.ceil(len(objects) / cols)
+    fig = Figure(figsize=(2.6 * cols, 2.3 * rows))
+    FigureCanvasAgg(fig)
+    x = np.arange(len(scoops))
+    for i, name in enumerate(objects):
+        r = result["per_object"][name]
+        ax = fig.add_subplot(rows, cols, i + 1)
+        ax.bar(x - 0.2, [r["rates"][s] for s in scoops], 0.4, label="measured")
+        ax.bar(x + 0.2, [r["predicted"][s] for s in scoops], 0.4, label="CNN")
+        ax.set_xticks(x, scoops, fontsize=7)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(name, fontsize=8)
+        ax.tick_params(labelsize=7)
+        if i == 0:
+            ax.legend(fontsize=6)
+    fig.suptitle(f"{result['hand']}: measured vs predicted success per scoop", fontsize=9)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    return buf.getvalue()
+
+
 def report(result: dict) -> str:
     """The result as Markdown."""
     lines = [f"# Scoop selection on new scenes — {result['hand']}", "",
@@ -127,11 +163,14 @@ def report(result: dict) -> str:
              "| method | top-1 agreement with the oracle | mean regret | mean success |", "|---|---|---|---|"]
     for method, r in result["methods"].items():
         lines.append(f"| {method} | {r['agreement']:.0%} | {r['regret']:.3f} | {r['success']:.0%} |")
-    lines += ["", "| object | scenes | oracle | selector | " + " | ".join(result["scoops"]) + " |",
-              "|---|---|---|---|" + "---|" * len(result["scoops"])]
+    lines += ["", "Per object: measured success per scoop, with the CNN's prediction in brackets; does the CNN's top "
+                  "pick succeed most?", "",
+              "| object | scenes | oracle | selector | " + " | ".join(result["scoops"]) + " | top pick best |",
+              "|---|---|---|---|" + "---|" * len(result["scoops"]) + "---|"]
     for name, r in result["per_object"].items():
         lines.append(f"| {name} | {r['scenes']} | {r['oracle']:.0%} | {r['selector']:.0%} | "
-                     + " | ".join(f"{r['rates'][s]:.0%}" for s in result["scoops"]) + " |")
+                     + " | ".join(f"{r['rates'][s]:.0%} ({r['predicted'][s]:.0%})" for s in result["scoops"])
+                     + f" | {'yes' if r['top_pick_succeeds_most'] else 'no'} |")
     vs = result.get("versus_reference")
     if vs:
         sel, ref = vs["selected"], vs["reference_scoop"]
