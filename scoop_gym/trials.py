@@ -17,6 +17,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 
 from scoop_gym.design import ScoopDesign
+from scoop_gym.jsonl import appender
 from scoop_gym.objects import ObjectSpec
 
 
@@ -220,19 +221,12 @@ def run_logged(specs: Sequence[TrialSpec], log: str | os.PathLike, workers: int 
     """
     done = read_log(log)
     todo = [s for s in specs if s.key() not in done]
-    with open(log, "a+", encoding="utf-8") as fh:
-        if fh.tell() > 0:
-            fh.seek(fh.tell() - 1)
-            if fh.read(1) != "\n":
-                fh.write("\n")  # end a line torn by a kill, so the next entry starts clean
-
-        def append(spec: TrialSpec, outcome: TrialOutcome) -> None:
-            fh.write(json.dumps({"key": spec.key(), "outcome": outcome.to_dict()}) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
+    with appender(log) as append:
+        def record(spec: TrialSpec, outcome: TrialOutcome) -> None:
+            append({"key": spec.key(), "outcome": outcome.to_dict()})
             done[spec.key()] = outcome
 
-        run_specs(todo, workers=workers, progress=progress, desc=desc, on_result=append)
+        run_specs(todo, workers=workers, progress=progress, desc=desc, on_result=record)
     return [done[s.key()] for s in specs]
 
 

@@ -29,6 +29,7 @@ from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design.space import SPACE_DIM, from_unit_cube
 from scoop_gym.grasp.quality import QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
+from scoop_gym.jsonl import appender, read_jsonl
 from scoop_gym.objects import ObjectSpec
 
 OPTIMIZERS = ("ga", "random", "cmaes")
@@ -143,17 +144,7 @@ def _design_task(args: tuple[DesignSettings, DesignPair, int | None]) -> dict:
 
 def read_designs(path: str | os.PathLike) -> list[dict]:
     """Rows of a ``designs.jsonl`` (a line torn by a kill is skipped); one row per pair, first wins."""
-    rows: dict[str, dict] = {}
-    if not os.path.exists(path):
-        return []
-    with open(path, encoding="utf-8") as fh:
-        for line in fh:
-            try:
-                row = json.loads(line)
-                rows.setdefault(row["pair"], row)
-            except (json.JSONDecodeError, KeyError, TypeError):
-                continue
-    return list(rows.values())
+    return read_jsonl(path, "pair")
 
 
 def _check_settings(out: Path, settings: DesignSettings) -> None:
@@ -242,19 +233,7 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
 
         bar = tqdm(total=len(pairs), initial=len(pairs) - len(todo), desc=f"{settings.hand} design", unit="pair")
     try:
-        with open(log, "a+", encoding="utf-8") as fh:
-            if fh.tell() > 0:
-                fh.seek(fh.tell() - 1)
-                if fh.read(1) != "\n":
-                    fh.write("\n")  # end a line torn by a kill, so the next row starts clean
-
-            def append(row: dict) -> None:
-                fh.write(json.dumps(row) + "\n")
-                fh.flush()
-                os.fsync(fh.fileno())
-                if bar:
-                    bar.update()
-
+        with appender(log, after=lambda row: bar.update() if bar else None) as append:
             tasks = [(settings, p, budgets.get(p.name)) for p in todo]
             if backend == "ray":
                 for row in _ray_rows(tasks, workers, address):

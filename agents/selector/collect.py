@@ -28,6 +28,7 @@ import numpy as np
 
 from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design import ScoopDesign, resolve_scoop_list
+from scoop_gym.jsonl import appender
 from scoop_gym.objects import ObjectSpec, resolve_objects
 from scoop_gym.perception import GRID_EXTENT, GRID_SIZE, voxelize
 from scoop_gym.trials import TrialSpec, run_one
@@ -160,19 +161,7 @@ def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1,
         bar = tqdm(total=len(entries), initial=len(entries) - len(todo), desc=f"{settings.hand} collect",
                    unit="scene")
     try:
-        with open(log, "a+", encoding="utf-8") as fh:
-            if fh.tell() > 0:
-                fh.seek(fh.tell() - 1)
-                if fh.read(1) != "\n":
-                    fh.write("\n")  # end a line torn by a kill
-
-            def append(row: dict) -> None:
-                fh.write(json.dumps(row) + "\n")
-                fh.flush()
-                os.fsync(fh.fileno())
-                if bar:
-                    bar.update()
-
+        with appender(log, after=lambda row: bar.update() if bar else None) as append:
             tasks = [(settings, scoops, e) for e in todo]
             if workers == 1 or len(tasks) <= 1:
                 for task in tasks:

@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from scoop_gym.jsonl import read_jsonl
+
 SETTINGS_FILE = "dataset.json"
 ENTRIES_FILE = "entries.jsonl"
 
@@ -41,17 +43,7 @@ def unpack_grid(text: str, size: int) -> np.ndarray:
 
 def read_entries(path: str | os.PathLike) -> list[dict]:
     """Rows of an ``entries.jsonl`` (a line torn by a kill is skipped); one per key, first wins."""
-    rows: dict[str, dict] = {}
-    if not os.path.exists(path):
-        return []
-    with open(path, encoding="utf-8") as fh:
-        for line in fh:
-            try:
-                row = json.loads(line)
-                rows.setdefault(row["key"], row)
-            except (json.JSONDecodeError, KeyError, TypeError):
-                continue
-    return list(rows.values())
+    return read_jsonl(path, "key")
 
 
 @dataclass(frozen=True)

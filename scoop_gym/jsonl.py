@@ -1,0 +1,50 @@
+"""Append-only JSONL logs that survive a kill: what every resumable long run writes.
+
+A row is written whole, flushed and fsynced as soon as it is known. A kill can tear at most
+the last line; readers skip lines that do not parse, and the next writer ends such a line
+first so that its own rows start clean.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+
+def read_jsonl(path: str | os.PathLike, key: str) -> list[dict]:
+    """The rows of a JSONL log, one per ``row[key]`` (the first wins); torn or foreign lines are skipped."""
+    rows: dict = {}
+    if not os.path.exists(path):
+        return []
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                row = json.loads(line)
+                rows.setdefault(row[key], row)
+            except (json.JSONDecodeError, KeyError, TypeError):
+                continue
+    return list(rows.values())
+
+
+@contextmanager
+def appender(path: str | os.PathLike, after: Callable[[dict], None] | None = None) -> Iterator[Callable[[dict], None]]:
+    """``with appender(path) as append: append(row)`` — each row a whole line, flushed and fsynced.
+
+    ``after(row)`` runs once each row is on disk (e.g. a progress bar update).
+    """
+    with open(path, "a+", encoding="utf-8") as fh:
+        if fh.tell() > 0:
+            fh.seek(fh.tell() - 1)
+            if fh.read(1) != "\n":
+                fh.write("\n")  # end a line torn by a kill, so the next row starts clean
+
+        def append(row: dict) -> None:
+            fh.write(json.dumps(row) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+            if after is not None:
+                after(row)
+
+        yield append

@@ -1,0 +1,19 @@
+"""Append-only JSONL logs: torn lines are skipped and ended, rows are whole, first row per key wins."""
+
+from __future__ import annotations
+
+from scoop_gym.jsonl import appender, read_jsonl
+
+
+def test_torn_line_is_skipped_and_ended(tmp_path):
+    log = tmp_path / "log.jsonl"
+    log.write_text('{"k": "a", "v": 1}\n{"k": "b", "v"')  # a kill mid-write
+    assert read_jsonl(log, "k") == [{"k": "a", "v": 1}]
+    seen = []
+    with appender(log, after=seen.append) as append:
+        append({"k": "b", "v": 2})
+        append({"k": "a", "v": 3})  # a repeat: the first row of a key wins on reading
+    assert seen == [{"k": "b", "v": 2}, {"k": "a", "v": 3}]
+    assert read_jsonl(log, "k") == [{"k": "a", "v": 1}, {"k": "b", "v": 2}]
+    assert log.read_text().splitlines()[2] == '{"k": "b", "v": 2}'  # the new row starts on its own line
+    assert read_jsonl(tmp_path / "missing.jsonl", "k") == []
