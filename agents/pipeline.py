@@ -21,10 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from scoop_gym.atomic import atomic_write_bytes, atomic_write_text
-from scoop_gym.design import check_hand
+from scoop_gym.design import NO_SCOOP_NAME, ORIGINAL_SCOOP, check_hand
 from scoop_gym.objects import resolve_objects
-
-ORIGINAL = {"ssg": "OS", "softhand": "none"}
 
 
 @dataclass(frozen=True)
@@ -62,6 +60,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     from scoop_gym.agents.selector.train import fit_report, learning_curve_png, save_checkpoint, train_selector
 
     hand = check_hand(hand)
+    original = ORIGINAL_SCOOP[hand] or NO_SCOOP_NAME  # OS on the SSG, no scoop on the SoftHand
     budget = budget or (QUICK if quick else FULL)
     out = Path(out)
     times: dict[str, float] = {}
@@ -82,7 +81,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     step("cluster")
     clustered = run_cluster(out / "design", seed=seed)
     done("cluster")
-    scoops = f"{clustered.files['catalog']},{ORIGINAL[hand]}"
+    scoops = f"{clustered.files['catalog']},{original}"
     step("collect")
     collect(CollectSettings(hand=hand, scoops=scoops, objects="training", entries_per_object=budget.train_scenes,
                             trials=budget.train_trials, augment=budget.augment, seed=seed),
@@ -100,7 +99,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     collect(CollectSettings(hand=hand, scoops=scoops, objects="novel", entries_per_object=budget.novel_scenes,
                             trials=budget.novel_trials, augment=0, seed=seed + 1),
             out / "novel-data", workers=workers, progress=progress)
-    result = evaluate_selection(fit.model, data, load_dataset(out / "novel-data"), reference=ORIGINAL[hand])
+    result = evaluate_selection(fit.model, data, load_dataset(out / "novel-data"), reference=original)
     selection_md = report(result)
     atomic_write_text(out / "novel-data" / "selection" / "selection.md", selection_md)
     done("novel")

@@ -265,7 +265,7 @@ def cmd_collect(args: argparse.Namespace) -> int:
         _check_positive(name, getattr(args, name[2:]))
     if args.augment < 0:
         raise ValueError(f"--augment must be >= 0, got {args.augment}")
-    scoops = args.scoops or ",".join(n for n, d in CATALOGS[hand].items() if d is not None)
+    scoops = args.scoops or ",".join(CATALOGS[hand])
     settings = CollectSettings(hand=hand, scoops=scoops, objects=args.objects, entries_per_object=args.entries,
                                trials=args.trials, augment=args.augment, seed=args.seed)
     n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True)
@@ -380,6 +380,7 @@ def cmd_evaluate_selector(args: argparse.Namespace) -> int:
     from scoop_gym.agents.selector.evaluate import evaluate_selection, plot_png, report
     from scoop_gym.agents.selector.train import load_checkpoint
     from scoop_gym.atomic import atomic_write_text
+    from scoop_gym.design import NO_SCOOP_NAME, ORIGINAL_SCOOP
 
     model, meta = load_checkpoint(args.model)
     train, test = load_dataset(args.train), load_dataset(args.test)
@@ -387,7 +388,8 @@ def cmd_evaluate_selector(args: argparse.Namespace) -> int:
         raise ValueError(f"{args.model} predicts {meta.get('scoop_names')}, the test data has {test.scoops}")
     reference = args.reference
     if reference is None:
-        reference = next((s for s in ("OS", "none") if s in test.scoops), None)
+        original = ORIGINAL_SCOOP.get(test.hand) or NO_SCOOP_NAME
+        reference = original if original in test.scoops else None
     result = evaluate_selection(model, train, test, reference=reference)
     out = Path(args.out) if args.out else Path(args.test) / "selection"
     atomic_write_json(out / "selection.json", result)

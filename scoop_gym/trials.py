@@ -245,6 +245,16 @@ def read_log(path: str | os.PathLike) -> dict[str, TrialOutcome]:
     return done
 
 
+def wilson_interval(successes: float, trials: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate ``successes / trials`` (``(0, 1)`` for no trials)."""
+    if trials == 0:
+        return (0.0, 1.0)
+    p = successes / trials
+    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / (1 + z * z / trials)
+    return (centre - half, centre + half)
+
+
 def summarize(outcomes: Sequence[TrialOutcome]) -> list[dict]:
     """JSON rows ``{hand, scoop, object, trials, successes, success_rate, failures}`` per condition."""
     groups: dict[tuple, list[TrialOutcome]] = {}

@@ -7,18 +7,11 @@ each group: the mean success over its scoops and objects, and the mean over obje
 """
 
 import json
-import math
 import statistics
 import sys
 from collections import defaultdict
 
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95 % Wilson score interval of a success rate k/n."""
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
+from scoop_gym.trials import wilson_interval
 
 
 def members(group: str, scoops: set[str]) -> list[str]:
@@ -51,7 +44,7 @@ def main(argv: list[str]) -> int:
                     per_object[o].append(ok / n)
                     total_ok, total_n = total_ok + ok, total_n + n
         best = statistics.mean(max(v) for v in per_object.values())
-        lo, hi = wilson(total_ok, total_n)
+        lo, hi = wilson_interval(total_ok, total_n)
         print(f"| {group.rstrip('-') if group.endswith('-') else group} | {', '.join(names)} | "
               f"{total_ok / total_n:.0%} [{lo:.0%}, {hi:.0%}] | {best:.0%} | {total_n} |")
     return 0

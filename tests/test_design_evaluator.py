@@ -137,6 +137,11 @@ def test_other_quality_indices_plug_in(quality):
     assert result.feasible and result.quality >= 0.0
     with pytest.raises(ValueError, match="unknown grasp quality"):
         TopGraspEvaluator("ssg", get_object("tea_box"), 0.0, quality="volume")
+    # The same index from a GII evaluator's contacts (the geometry does not depend on the index).
+    gii_evaluator = TopGraspEvaluator("ssg", get_object("tea_box"), 0.0)
+    verdict = gii_evaluator.evaluate(_aligned(CATALOGS["ssg"]["1B"], 0.0))
+    assert gii_evaluator.quality_of(verdict, quality) == pytest.approx(result.quality, rel=1e-12)
+    assert gii_evaluator.quality_of(verdict, "gii") == pytest.approx(verdict.quality, rel=1e-12)
 
 
 def test_evaluate_batch_matches_single_evaluations():

@@ -72,7 +72,8 @@ def test_scoop_select_reward_depends_on_the_scoop_and_repeats():
         assert terminated and info_none["scoop"] == "none" and info_2d["scoop"] == "2D"
         assert (r_none, r_2d) == (0.0, 1.0)
         assert r_2d_again == r_2d  # the same scene, the same outcome
-        with pytest.raises(ValueError, match="scoop index"):
-            env.step(2)
+        for bad in (2, -1, 0.5):
+            with pytest.raises(ValueError, match="scoop index"):
+                env.step(bad)
     finally:
         env.close()

@@ -108,21 +108,23 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
         gamma_c = row["wall_angle"]
         designed = np.array([row[k] for k in ("dx", "dy", "length", "width", "gamma_s")])
         candidates = [("designed", designed)]
-        candidates += [(name, d.to_vector()) for name, d in CATALOGS[hand].items() if d is not None]
+        candidates += [(name, d.to_vector()) for name, d in CATALOGS[hand].items()]
         candidates += [(f"random-{k}", from_unit_cube(rng.random(SPACE_DIM))[:5]) for k in range(random_designs)]
         for source, v in candidates:
             plans.append((row, source, np.r_[v, gamma_c + v[4]]))
 
     specs, verdicts, indices = [], [], []
+    evaluators: dict[str, TopGraspEvaluator] = {}  # one per pair
     for row, source, x in plans:
         obj = by_name.get(row["object"])
         if obj is None:
             raise ValueError(f"object {row['object']!r} of {run} is not in {objects!r}; pass objects=")
-        verdict = TopGraspEvaluator(hand, obj, row["wall_angle"]).evaluate(x)
+        evaluator = evaluators.get(row["pair"])
+        if evaluator is None:
+            evaluator = evaluators[row["pair"]] = TopGraspEvaluator(hand, obj, row["wall_angle"])
+        verdict = evaluator.evaluate(x)
         verdicts.append(verdict)
-        scores = {q: (verdict.quality if q == "gii" else
-                      TopGraspEvaluator(hand, obj, row["wall_angle"], quality=q).evaluate(x).quality)
-                  for q in QUALITY_METRICS}
+        scores = {q: evaluator.quality_of(verdict, q) for q in QUALITY_METRICS}
         scores["plate_contacts"] = sum(s == "plate" for s in verdict.contact_sources)
         indices.append(scores)
         design = scoop_of(x)

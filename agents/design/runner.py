@@ -48,6 +48,11 @@ class DesignPair:
     wall_angle: float
 
 
+def name_entropy(name: str) -> int:
+    """A stable integer from an object's name, to seed its draws independently of the other objects."""
+    return int.from_bytes(name.encode(), "little") % (2**63)
+
+
 def make_pairs(objects: Sequence[ObjectSpec], orientations: int = 6, seed: int = 0) -> list[DesignPair]:
     """Each object × ``orientations`` wall angles drawn uniformly in [0, 2π) (seeded by ``seed``).
 
@@ -57,8 +62,7 @@ def make_pairs(objects: Sequence[ObjectSpec], orientations: int = 6, seed: int =
         raise ValueError(f"orientations must be >= 1, got {orientations}")
     pairs = []
     for obj in objects:
-        digest = int.from_bytes(obj.name.encode(), "little") % (2**63)
-        rng = np.random.default_rng(np.random.SeedSequence([seed, digest]))
+        rng = np.random.default_rng(np.random.SeedSequence([seed, name_entropy(obj.name)]))
         for k, angle in enumerate(rng.uniform(0.0, 2 * math.pi, orientations)):
             pairs.append(DesignPair(len(pairs), f"{obj.name}#{k}", obj, float(angle)))
     return pairs
@@ -78,8 +82,8 @@ class DesignSettings:
     budget_match: str | None = None  # a GA run folder: give each pair the evaluations the GA spent on it
     population: int = 100
     # Stall-based stopping: the best objective gained < tolerance over stall_generations
-    # generations. 3 / 1e-3 stops after ~9 generations (the source: 6.7) at 1.2 s per pair on
-    # the SSG; 5 / 1e-4 runs ~17 generations for +0.01 median objective (docs/design.md).
+    # generations. 3 / 1e-3 stops after ~10 generations (the source: 6.7) at ~1.3 s per pair on
+    # the SSG; 5 / 1e-4 runs ~18 generations and 1.8x the time for +0.013 median objective (docs/design.md).
     stall_generations: int = 3
     tolerance: float = 1e-3
     rollout_trials: int = 3
@@ -125,13 +129,16 @@ def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None =
         result = optimizers.cma_es(objective, SPACE_DIM, rng, budget=budget)
     seconds = time.perf_counter() - start
     x = from_unit_cube(result.x)
-    # The quasi-static verdict of the winner, whatever objective chose it (for the fidelity study).
-    verdict = TopGraspEvaluator(settings.hand, pair.obj, pair.wall_angle, settings.gap).evaluate(x)  # GII
+    # The quasi-static verdict (GII) of the winner, whatever objective chose it (for the fidelity study).
+    evaluator = objective.evaluator if isinstance(objective, QuasiStaticObjective) else \
+        TopGraspEvaluator(settings.hand, pair.obj, pair.wall_angle, settings.gap)
+    verdict = evaluator.evaluate(x)
+    gii = verdict.quality if evaluator.quality_name == "gii" else evaluator.quality_of(verdict, "gii")
     dx, dy, length, width, gamma_s, gamma_h = (float(v) for v in x)
     return {
         "pair": pair.name, "index": pair.index, "object": pair.obj.name, "wall_angle": pair.wall_angle,
         "hand": settings.hand, "dx": dx, "dy": dy, "length": length, "width": width, "gamma_s": gamma_s,
-        "gamma_h": gamma_h, "objective": float(result.score), "gii": verdict.quality, "alignment": verdict.alignment,
+        "gamma_h": gamma_h, "objective": float(result.score), "gii": gii, "alignment": verdict.alignment,
         "feasible": bool(result.feasible), "reason": verdict.reason, "generations": int(result.generations),
         "evaluations": int(result.evaluations), "seconds": seconds, "seed": settings.seed,
         "optimizer": settings.optimizer, "objective_kind": settings.objective, "quality": settings.quality,

@@ -33,6 +33,7 @@ from scoop_gym.objects import ObjectSpec, resolve_objects
 from scoop_gym.perception import GRID_EXTENT, GRID_SIZE, voxelize
 from scoop_gym.trials import TrialSpec, run_one
 
+from ..design.runner import name_entropy
 from .data import ENTRIES_FILE, SETTINGS_FILE, pack_grid, read_entries
 
 AUGMENT_YAW = math.radians(5.0)  # rad, half-range of the augmentation's turn about the vertical
@@ -74,8 +75,7 @@ def make_entries(objects: Sequence[ObjectSpec], per_object: int, seed: int) -> l
     """``per_object`` scenes per object; draws depend only on the seed and the object's name."""
     entries = []
     for obj in objects:
-        digest = int.from_bytes(obj.name.encode(), "little") % (2**63)
-        rng = np.random.default_rng(np.random.SeedSequence([seed, digest, 1]))
+        rng = np.random.default_rng(np.random.SeedSequence([seed, name_entropy(obj.name), 1]))
         for k in range(per_object):
             wall, yaw = rng.uniform(0.0, 2 * math.pi, 2)
             entries.append(Entry(f"{obj.name}#{k}", obj, float(wall), float(yaw), int(rng.integers(2**31))))

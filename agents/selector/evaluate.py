@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from scoop_gym.objects import ObjectSpec, get_object
+from scoop_gym.trials import wilson_interval
 
 from .data import Dataset
 
@@ -47,16 +48,6 @@ def _scenes(data: Dataset, objects: dict[str, ObjectSpec] | None):
     feats = np.array([scene_features(o, w, y) for o, w, y in
                       zip(specs, data.wall_angles[keep], data.object_yaws[keep], strict=True)])
     return data.Y[keep], feats, data.X[keep], names
-
-
-def wilson(k: float, n: int, z: float = 1.96) -> tuple[float, float]:
-    """95 % Wilson score interval of a success rate k/n."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return (centre - half, centre + half)
 
 
 def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, ObjectSpec] | None = None,
@@ -116,8 +107,8 @@ def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, 
         k_sel, k_ref = float(selected.sum() * trials), float(Y[:, j].sum() * trials)
         result["versus_reference"] = {
             "reference": reference, "trials": n,
-            "selected": {"success": k_sel / n, "ci95": wilson(k_sel, n)},
-            "reference_scoop": {"success": k_ref / n, "ci95": wilson(k_ref, n)},
+            "selected": {"success": k_sel / n, "ci95": wilson_interval(k_sel, n)},
+            "reference_scoop": {"success": k_ref / n, "ci95": wilson_interval(k_ref, n)},
         }
     return result
 

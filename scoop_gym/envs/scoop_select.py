@@ -58,7 +58,7 @@ class ScoopSelectEnv(gym.Env, EzPickle):
         EzPickle.__init__(self, hand, scoops, objects, wall_angle, randomize, render_mode)
         self.hand_name = get_hand(hand).name
         if scoops is None:
-            scoops = ",".join(name for name, d in CATALOGS[self.hand_name].items() if d is not None)
+            scoops = ",".join(CATALOGS[self.hand_name])
         self.scoops = resolve_scoop_list(self.hand_name, scoops)
         if not self.scoops:
             raise ValueError("ScoopSelect-v0 needs at least one scoop to choose from")
@@ -88,8 +88,7 @@ class ScoopSelectEnv(gym.Env, EzPickle):
     def step(self, action):
         if self._trial_seed is None:
             raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(action) and not (np.ndim(action) == 0 and
-                                                           self.action_space.contains(int(action))):
+        if np.ndim(action) != 0 or action != int(action) or not 0 <= int(action) < len(self.scoops):
             raise ValueError(f"action must be a scoop index in [0, {len(self.scoops) - 1}], got {action!r}")
         name, design = self.scoops[int(action)]
         obs, info = self.grasp.reset(seed=self._trial_seed, options={"scoop": design})

@@ -206,6 +206,15 @@ class TopGraspEvaluator:
         objective = quality + float(alignment_term(gamma_h, gamma_s, self.wall_angle))
         return DesignEvaluation(True, None, objective, quality, delta, P, N, tuple(sources), position, tip_height)
 
+    def quality_of(self, verdict: DesignEvaluation, metric: str) -> float:
+        """Another index of ``QUALITY_METRICS`` on a verdict's contacts (the geometry does not depend on it)."""
+        if metric not in QUALITY_METRICS:
+            raise ValueError(f"unknown grasp quality {metric!r}; valid: {', '.join(QUALITY_METRICS)}")
+        if not verdict.feasible or len(verdict.contact_points) < 2:
+            return 0.0
+        return float(QUALITY_METRICS[metric](verdict.contact_points, verdict.contact_normals, self.com,
+                                             self.char_length, mu=FINGER_MU))
+
     def evaluate_batch(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Objectives (n,) and feasibility (n,) of design vectors ``X`` (n, 6)."""
         results = [self.evaluate(x) for x in np.asarray(X, dtype=float).reshape(-1, 6)]

@@ -1,0 +1,58 @@
+"""Reproduce the figures of docs/perception.md: ``python scripts/perception_check.py``.
+
+1. Segmentation against PyBullet's own mask, and the timings of each step, over the 10 training objects × 6 wall
+   angles with the env's randomization (medians).
+2. Voxels of the large box and the drink can at three camera resolutions (holes in slanted surfaces).
+"""
+
+import statistics
+import sys
+
+import numpy as np
+
+from scoop_gym.objects import get_object, resolve_objects
+from scoop_gym.perception import DepthCamera, observe_voxels, valid_pixels
+from scoop_gym.scene.scene import Randomization, build_scene
+from scoop_gym.sim.bullet import Sim
+
+
+def segmentation_quality() -> None:
+    rng = np.random.default_rng(0)
+    precision, recall, timings = [], [], {k: [] for k in ("render", "cloud", "segment", "voxelize")}
+    for obj in resolve_objects("training"):
+        for angle in np.linspace(0.0, 2 * np.pi, 6, endpoint=False):
+            sim = Sim()
+            try:
+                layout = build_scene(sim, obj, float(angle), None, rng, Randomization())
+                seen = observe_voxels(sim, layout, np.random.default_rng(0))
+                labels = seen.frame.segmentation[valid_pixels(seen.frame.depth)]
+                truth, found = labels == sim.body("object"), seen.segmentation.object_mask
+                precision.append((truth & found).sum() / found.sum())
+                recall.append((truth & found).sum() / truth.sum())
+                for k in timings:
+                    timings[k].append(seen.timings[k] * 1e3)
+            finally:
+                sim.close()
+    print(f"{len(precision)} scenes: precision median {np.median(precision):.3f} (min {min(precision):.3f}), "
+          f"recall median {np.median(recall):.3f} (min {min(recall):.3f})")
+    total = [sum(v) for v in zip(*timings.values(), strict=True)]
+    print("median ms: " + ", ".join(f"{k} {statistics.median(v):.2f}" for k, v in timings.items())
+          + f", whole {statistics.median(total):.2f}")
+
+
+def resolution() -> None:
+    for name in ("large_box", "drink_can"):
+        sim = Sim()
+        try:
+            layout = build_scene(sim, get_object(name), 0.0, None, np.random.default_rng(0), Randomization.none())
+            for w, h in ((80, 60), (120, 90), (160, 120)):
+                grid = observe_voxels(sim, layout, np.random.default_rng(0), DepthCamera(width=w, height=h)).grid
+                print(f"{name} at {w}x{h}: {int(grid.sum())} occupied voxels")
+        finally:
+            sim.close()
+
+
+if __name__ == "__main__":
+    segmentation_quality()
+    resolution()
+    sys.exit(0)
