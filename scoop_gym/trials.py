@@ -1,8 +1,9 @@
-"""Run scoop grasp trials with the reference controller, serially or in a process pool.
+"""Run scoop grasp trials with the reference controller, serially, in a process pool or on Ray.
 
 Each trial is one ``ScoopGrasp-v0`` episode driven by
 :class:`~scoop_gym.control.scripted.ScoopGraspController`. Trial ``k`` of a condition is
-seeded ``seed + k`` whatever the pool size, so results do not depend on ``workers``.
+seeded ``seed + k`` whatever the pool size or backend, so results do not depend on
+``workers`` or ``backend`` (:mod:`scoop_gym.parallel`).
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ import math
 import os
 from collections import Counter
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 
 from scoop_gym.design import ScoopDesign
 from scoop_gym.jsonl import appender
 from scoop_gym.objects import ObjectSpec
+from scoop_gym.parallel import check_backend, run_tasks
 
 
 @dataclass(frozen=True)
@@ -122,38 +123,55 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: bool = False,
-              desc: str = "trials", on_result=None) -> list[TrialOutcome]:
-    """Run trial specs, in order of ``specs`` in the result, on ``workers`` processes.
+def _chunk_size(trials: int, workers: int, backend: str) -> int:
+    """Trials per pool or Ray task.
 
-    ``on_result(spec, outcome)`` is called as each trial finishes (in ``specs`` order).
+    Pool: up to 8, while every worker still gets about 4 tasks. Ray: 1, since a Ray task costs
+    about 1.5 ms (2,000 no-op tasks on 2 cores) against ~300 ms for a trial, 40 trials took the
+    same time with 1, 5 or 8 per task, and with one trial per task a dead worker costs one
+    trial and a cluster's size (unknown here when joining one) does not matter.
+    """
+    if backend == "ray":
+        return 1
+    return max(1, min(8, trials // (workers * 4)))
+
+
+def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: bool = False,
+              desc: str = "trials", on_result=None, backend: str = "process",
+              address: str | None = None) -> list[TrialOutcome]:
+    """Run trial specs on ``workers`` processes or as Ray tasks; outcomes in ``specs`` order.
+
+    Args:
+        specs: the trials.
+        workers: processes, or the CPUs of a local Ray instance (None: all cores).
+        progress: show a progress bar.
+        desc: the progress bar's label.
+        on_result: ``on_result(spec, outcome)`` is called once per trial, as its outcome comes
+            back (in the order trials finish, which is ``specs`` order when run serially).
+        backend: ``"process"`` (a local process pool) or ``"ray"`` (one Ray task per trial,
+            retried if its worker dies; the outcomes are the same).
+        address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
+            None starts a local Ray instance with ``workers`` CPUs (or uses the one this process
+            has initialized).
     """
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
+    check_backend(backend)
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(specs), desc=desc, unit="trial")
-    results: list[TrialOutcome] = []
+    results: list = [None] * len(specs)
     try:
-        if workers == 1 or len(specs) <= 1:
-            for s in specs:
-                results.append(run_one(s))
-                if on_result:
-                    on_result(s, results[-1])
-                if bar:
-                    bar.update()
-        else:
-            chunk = max(1, min(8, len(specs) // (workers * 4)))
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for s, r in zip(specs, pool.map(run_one, specs, chunksize=chunk), strict=True):
-                    results.append(r)
-                    if on_result:
-                        on_result(s, r)
-                    if bar:
-                        bar.update()
+        for i, outcome in run_tasks(run_one, specs, workers, backend, address,
+                                    chunk=_chunk_size(len(specs), workers, backend)):
+            results[i] = outcome
+            if on_result:
+                on_result(specs[i], outcome)
+            if bar:
+                bar.update()
     finally:
         if bar:
             bar.close()
@@ -163,7 +181,8 @@ def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: 
 def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall_angles=None,
                gap: float | None = None, workers: int | None = 1, progress: bool = False,
                randomize: bool = True, solver=None, log: str | os.PathLike | None = None,
-               object_yaw: float | None = None) -> list[TrialOutcome]:
+               object_yaw: float | None = None, backend: str = "process",
+               address: str | None = None) -> list[TrialOutcome]:
     """Run ``trials`` scripted scoop grasps per (scoop, object[, wall angle]).
 
     Args:
@@ -184,6 +203,9 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
             trials already in the file are not run again, so a killed run resumes where it
             stopped without losing or repeating a trial.
         object_yaw: the object's world yaw, rad (None: it faces the wall); see ``ScoopGraspEnv``.
+        backend: ``"process"`` or ``"ray"`` (Ray tasks, retried if a worker dies; same outcomes).
+        address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
+            None starts a local Ray instance with ``workers`` CPUs.
 
     Returns:
         One :class:`TrialOutcome` per trial, ordered by scoop, object, angle, trial.
@@ -207,17 +229,21 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver, object_yaw)
              for name, design in scoop_list for obj in object_list for angle in angle_list
              for k in range(trials)]
+    run = {"workers": workers, "progress": progress, "desc": f"{hand} trials", "backend": backend,
+           "address": address}
     if log is None:
-        return run_specs(specs, workers=workers, progress=progress, desc=f"{hand} trials")
-    return run_logged(specs, log, workers=workers, progress=progress, desc=f"{hand} trials")
+        return run_specs(specs, **run)
+    return run_logged(specs, log, **run)
 
 
 def run_logged(specs: Sequence[TrialSpec], log: str | os.PathLike, workers: int | None = 1,
-               progress: bool = False, desc: str = "trials") -> list[TrialOutcome]:
+               progress: bool = False, desc: str = "trials", backend: str = "process",
+               address: str | None = None) -> list[TrialOutcome]:
     """``run_specs`` with a resumable JSONL log: trials already in ``log`` are not run again.
 
     Each finished trial is appended (flushed and fsynced) as it ends, so a killed run resumes
-    where it stopped without losing or repeating a trial. Returns outcomes in ``specs`` order.
+    where it stopped without losing or repeating a trial; a Ray task retried after its worker
+    died is logged once, when the retry returns. Returns outcomes in ``specs`` order.
     """
     done = read_log(log)
     todo = [s for s in specs if s.key() not in done]
@@ -226,7 +252,8 @@ def run_logged(specs: Sequence[TrialSpec], log: str | os.PathLike, workers: int 
             append({"key": spec.key(), "outcome": outcome.to_dict()})
             done[spec.key()] = outcome
 
-        run_specs(todo, workers=workers, progress=progress, desc=desc, on_result=record)
+        run_specs(todo, workers=workers, progress=progress, desc=desc, on_result=record, backend=backend,
+                  address=address)
     return [done[s.key()] for s in specs]
 
 

@@ -17,7 +17,6 @@ import math
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -31,9 +30,9 @@ from scoop_gym.grasp.quality import QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
 from scoop_gym.jsonl import appender, read_jsonl
 from scoop_gym.objects import ObjectSpec
+from scoop_gym.parallel import check_backend, run_tasks
 
 OPTIMIZERS = ("ga", "random", "cmaes")
-BACKENDS = ("process", "ray")
 DESIGNS_FILE = "designs.jsonl"
 SETTINGS_FILE = "run.json"
 
@@ -168,35 +167,6 @@ def _check_settings(out: Path, settings: DesignSettings) -> None:
         atomic_write_json(path, mine)
 
 
-def _ray_rows(tasks: list[tuple], workers: int, address: str | None):
-    """Run design tasks as Ray tasks, yielding rows as they finish (retried if a worker dies).
-
-    Connects to the cluster at ``address`` (``"auto"``: the running one), or starts a local
-    Ray instance with ``workers`` CPUs and shuts it down afterwards.
-    """
-    try:
-        import ray
-    except ImportError:
-        raise ValueError("backend 'ray' needs Ray: pip install 'scoop_gym[ray]'") from None
-    started = not ray.is_initialized()
-    if started:
-        if address is None:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-        else:
-            ray.init(address=address, log_to_driver=False)
-    remote = ray.remote(num_cpus=1, max_retries=3)(_design_task)
-    pending = [remote.remote(task) for task in tasks]
-    try:
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(done[0])
-    finally:
-        for ref in pending:
-            ray.cancel(ref, force=True)
-        if started:
-            ray.shutdown()
-
-
 def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str | os.PathLike,
                workers: int = 1, progress: bool = False, limit: int | None = None, backend: str = "process",
                address: str | None = None) -> list[dict]:
@@ -214,8 +184,7 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
             None starts a local Ray instance with ``workers`` CPUs.
     """
     settings.check()
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    check_backend(backend)
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out)
@@ -242,17 +211,8 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
     try:
         with appender(log, after=lambda row: bar.update() if bar else None) as append:
             tasks = [(settings, p, budgets.get(p.name)) for p in todo]
-            if backend == "ray":
-                for row in _ray_rows(tasks, workers, address):
-                    append(row)
-            elif workers == 1 or len(todo) <= 1:
-                for task in tasks:
-                    append(_design_task(task))
-            else:
-                with ProcessPoolExecutor(max_workers=workers) as pool:
-                    futures = [pool.submit(_design_task, task) for task in tasks]
-                    for fut in as_completed(futures):
-                        append(fut.result())
+            for _, row in run_tasks(_design_task, tasks, workers, backend, address):
+                append(row)
     finally:
         if bar:
             bar.close()

@@ -9,9 +9,10 @@ trial 0 is the very scene of the grid, the others redraw the env's small randomi
 scenes. Augmented copies re-voxelize the scene's points turned by up to ±5° about the vertical
 and shifted by up to ±1 cm along the wall (labels shared), as the source augmented its clouds.
 
-Entries are measured in a process pool and appended to ``OUT/entries.jsonl`` as they finish;
-re-running the same command resumes (``OUT/dataset.json`` keeps the settings and a resume with
-other settings is refused). Format: :mod:`scoop_gym.agents.selector.data`.
+Entries are measured in a process pool or as Ray tasks (:mod:`scoop_gym.parallel`; a task
+whose worker dies is retried and its entry written once) and appended to ``OUT/entries.jsonl``
+as they finish; re-running the same command resumes (``OUT/dataset.json`` keeps the settings
+and a resume with other settings is refused). Format: :mod:`scoop_gym.agents.selector.data`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ import json
 import math
 import os
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -30,6 +30,7 @@ from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design import ScoopDesign, resolve_scoop_list
 from scoop_gym.jsonl import appender
 from scoop_gym.objects import ObjectSpec, resolve_objects
+from scoop_gym.parallel import check_backend, run_tasks
 from scoop_gym.perception import GRID_EXTENT, GRID_SIZE, voxelize
 from scoop_gym.trials import TrialSpec, run_one
 
@@ -132,9 +133,24 @@ def _task(args) -> dict:
     return measure_entry(*args)
 
 
-def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1, progress: bool = False) -> int:
-    """Measure every entry not yet in ``OUT/entries.jsonl``; returns the number of entries in it."""
+def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1, progress: bool = False,
+            backend: str = "process", address: str | None = None) -> int:
+    """Measure every entry not yet in ``OUT/entries.jsonl``; returns the number of entries in it.
+
+    Args:
+        settings: hand, scoops, objects, scenes per object, trials, augmentation, seed.
+        out: the dataset folder (created); ``entries.jsonl`` and ``dataset.json`` go there.
+        workers: processes, or the CPUs of a local Ray instance.
+        progress: show a progress bar.
+        backend: ``"process"`` (a local process pool) or ``"ray"`` (one Ray task per entry,
+            retried if its worker dies; the entries are the same).
+        address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
+            None starts a local Ray instance with ``workers`` CPUs.
+    """
     settings.check()
+    check_backend(backend)
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
     scoops = resolve_scoop_list(settings.hand, settings.scoops)
     objects = resolve_objects(settings.objects)
     out = Path(out)
@@ -163,13 +179,8 @@ def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1,
     try:
         with appender(log, after=lambda row: bar.update() if bar else None) as append:
             tasks = [(settings, scoops, e) for e in todo]
-            if workers == 1 or len(tasks) <= 1:
-                for task in tasks:
-                    append(_task(task))
-            else:
-                with ProcessPoolExecutor(max_workers=workers) as pool:
-                    for fut in as_completed([pool.submit(_task, t) for t in tasks]):
-                        append(fut.result())
+            for _, row in run_tasks(_task, tasks, workers, backend, address):
+                append(row)
     finally:
         if bar:
             bar.close()

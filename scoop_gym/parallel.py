@@ -1,0 +1,118 @@
+"""Run one picklable function over many tasks: in this process, a local process pool, or Ray.
+
+:func:`run_tasks` yields ``(index, result)`` as results come back, whatever the backend, so
+a caller that stores results by index (or appends them to a resumable log) gets the same
+results from every backend. Tasks go out in chunks of ``chunk`` items to amortize the
+per-task overhead; a chunk's results come back together, once, when the whole chunk is done.
+
+With Ray (the ``ray`` extra) each chunk is a Ray task that needs one CPU and is retried up
+to ``retries`` times when its worker process dies (an exception raised by ``fn`` is not
+retried: it is passed on). A retried chunk is run again from its first item, and only the
+attempt that finishes returns results, so a dead worker loses no result and repeats none.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+BACKENDS = ("process", "ray")
+RAY_HINT = "backend 'ray' needs Ray: pip install 'scoop_gym[ray]'"
+
+
+def check_backend(backend: str) -> None:
+    """Raise ``ValueError`` for a backend name not in :data:`BACKENDS`."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+
+
+def _run_chunk(fn: Callable[[Any], Any], items: Sequence[Any]) -> list[Any]:
+    return [fn(item) for item in items]
+
+
+def _chunks(tasks: Sequence[Any], chunk: int) -> list[tuple[int, list[Any]]]:
+    """``(first index, items)`` of consecutive chunks of at most ``chunk`` tasks."""
+    return [(start, list(tasks[start:start + chunk])) for start in range(0, len(tasks), chunk)]
+
+
+def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int = 1, backend: str = "process",
+              address: str | None = None, chunk: int = 1, retries: int = 3) -> Iterator[tuple[int, Any]]:
+    """Yield ``(i, fn(tasks[i]))`` for every task, in the order the results come back.
+
+    Args:
+        fn: a picklable function of one task (a module-level function, or a picklable callable).
+        tasks: picklable arguments of ``fn``.
+        workers: processes of the local pool, or CPUs of a local Ray instance. With the process
+            backend, 1 (or a single task) runs the tasks here, in order.
+        backend: ``"process"`` or ``"ray"``.
+        address: with ``backend="ray"``, the cluster to join (``"auto"``: the running one,
+            ``"ray://host:10001"``); None starts a local Ray instance with ``workers`` CPUs and
+            shuts it down afterwards. A Ray already initialized in this process is used as it is.
+        chunk: tasks per pool or Ray task.
+        retries: Ray only: how many times a chunk whose worker died is run again.
+
+    Raises:
+        ValueError: an unknown backend, ``workers`` or ``chunk`` below 1, or Ray not installed.
+
+    Stopping early (``close()``, or an exception in the caller's loop) cancels the tasks not
+    yet started.
+    """
+    check_backend(backend)
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    if chunk < 1:
+        raise ValueError(f"chunk must be >= 1, got {chunk}")
+    if not tasks:
+        return
+    if backend == "ray":
+        yield from _ray_tasks(fn, tasks, workers, address, chunk, retries)
+    elif workers == 1 or len(tasks) == 1:
+        for i, task in enumerate(tasks):
+            yield i, fn(task)
+    else:
+        yield from _pool_tasks(fn, tasks, workers, chunk)
+
+
+def _pool_tasks(fn, tasks, workers: int, chunk: int) -> Iterator[tuple[int, Any]]:
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        pending = {pool.submit(_run_chunk, fn, items): start for start, items in _chunks(tasks, chunk)}
+        try:
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    start = pending.pop(future)
+                    for offset, result in enumerate(future.result()):
+                        yield start + offset, result
+        finally:
+            for future in pending:
+                future.cancel()
+
+
+def _ray_tasks(fn, tasks, workers: int, address: str | None, chunk: int, retries: int) -> Iterator[tuple[int, Any]]:
+    try:
+        import ray
+    except ImportError:
+        raise ValueError(RAY_HINT) from None
+    started = not ray.is_initialized()
+    if started:
+        if address is None:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=retries)(_run_chunk)
+        fn_ref = ray.put(fn)  # sent once, not with every chunk
+        pending = {remote.remote(fn_ref, items): start for start, items in _chunks(tasks, chunk)}
+        try:
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                start = pending.pop(done[0])
+                for offset, result in enumerate(ray.get(done[0])):
+                    yield start + offset, result
+        finally:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+    finally:
+        if started:
+            ray.shutdown()

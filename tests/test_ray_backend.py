@@ -1,0 +1,142 @@
+"""The Ray backend: the process pool's outcomes, and a worker that dies loses or repeats nothing.
+
+One local Ray instance serves the whole module (starting Ray costs seconds); the functions
+under test use it as they find it and leave it running.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+import scoop_gym.agents.selector.collect as collect_module
+from scoop_gym.agents.design.runner import DesignSettings, run_design
+from scoop_gym.agents.selector.collect import CollectSettings, collect
+from scoop_gym.agents.selector.data import ENTRIES_FILE, read_entries
+
+import scoop_gym.trials as trials
+from scoop_gym.objects import resolve_objects
+from scoop_gym.parallel import run_tasks
+from scoop_gym.trials import TrialSpec, read_log, run_logged, run_trials
+
+ray = pytest.importorskip("ray")
+
+ARGS = {"hand": "ssg", "scoops": "OS,1A", "objects": "tea_box", "trials": 2, "seed": 7}
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    # Ray's workers cannot import this test module: send its helpers (DieOnce) by value.
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield
+    ray.shutdown()
+    ray.cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+@dataclass(frozen=True)
+class DieOnce:
+    """``fn``, except that its first call, in whichever process, kills that process (SIGKILL).
+
+    ``marker`` is created atomically by that first call and holds the killed process's id.
+    """
+
+    fn: Callable
+    marker: Path
+
+    def __call__(self, task):
+        try:
+            fd = os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return self.fn(task)
+        os.write(fd, str(os.getpid()).encode())
+        os.close(fd)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _was_killed(marker: Path) -> bool:
+    """Whether the process named in ``marker`` is gone (not this one)."""
+    pid = int(marker.read_text())
+    if pid == os.getpid():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_evaluate_on_ray_gives_the_process_pool_outcomes(local_ray):
+    pooled = run_trials(**ARGS, workers=2)
+    on_ray = run_trials(**ARGS, workers=2, backend="ray")
+    assert on_ray == pooled
+    assert [o.seed for o in on_ray] == [7, 8, 7, 8]  # trial k of a condition: seed + k
+    assert ray.is_initialized()  # a Ray it did not start is left running
+
+
+def test_a_dead_worker_is_retried_and_its_trials_logged_once(local_ray, tmp_path, monkeypatch):
+    specs = [TrialSpec("ssg", "OS", None, obj, 3 + k, 0.4, None) for obj in resolve_objects("tea_box,drink_can")
+             for k in range(2)]
+    expected = trials.run_specs(specs, workers=1)
+    marker = tmp_path / "killed"
+    monkeypatch.setattr(trials, "run_one", DieOnce(trials.run_one, marker))
+    log = tmp_path / "trials.jsonl"
+    outcomes = run_logged(specs, log, workers=2, backend="ray")
+    assert _was_killed(marker)  # one worker died, its task ran again elsewhere
+    assert outcomes == expected
+    lines = log.read_text().splitlines()
+    assert len(lines) == len(specs)  # every trial logged once: none lost, none twice
+    assert sorted(json.loads(line)["key"] for line in lines) == sorted(s.key() for s in specs)
+    assert run_logged(specs, log, workers=2, backend="ray") == expected  # resumed: nothing to run
+    assert len(log.read_text().splitlines()) == len(specs) and len(read_log(log)) == len(specs)
+
+
+def test_collect_on_ray_gives_the_process_pool_entries_even_when_a_worker_dies(local_ray, tmp_path, monkeypatch):
+    settings = CollectSettings(hand="ssg", scoops="OS,1A", objects="drink_can,tea_box", entries_per_object=1,
+                               trials=1, augment=1)
+    assert collect(settings, tmp_path / "pool", workers=2) == 2
+    marker = tmp_path / "killed"
+    monkeypatch.setattr(collect_module, "_task", DieOnce(collect_module._task, marker))
+    assert collect(settings, tmp_path / "ray", workers=2, backend="ray") == 2
+    assert _was_killed(marker)
+    lines = (tmp_path / "ray" / ENTRIES_FILE).read_text().splitlines()
+    assert len(lines) == 2  # the retried entry is written once
+
+    def by_key(folder):
+        return sorted(read_entries(folder / ENTRIES_FILE), key=lambda row: row["key"])
+
+    assert by_key(tmp_path / "ray") == by_key(tmp_path / "pool")
+
+
+def test_a_dead_worker_loses_and_repeats_no_result_of_a_chunk(local_ray, tmp_path):
+    results = list(run_tasks(DieOnce(abs, tmp_path / "killed"), [-i for i in range(10)], workers=2, backend="ray",
+                             chunk=3))
+    assert _was_killed(tmp_path / "killed")
+    assert sorted(results) == [(i, i) for i in range(10)]
+
+
+def test_design_runs_on_the_shared_ray_module(local_ray, tmp_path):
+    settings = DesignSettings(hand="ssg", population=12, orientations=2)
+    objects = resolve_objects("tea_box")
+    local = run_design(settings, objects, tmp_path / "pool", workers=1)
+    on_ray = run_design(settings, objects, tmp_path / "ray", workers=2, backend="ray")
+
+    def strip(rows):
+        return [{k: v for k, v in row.items() if k != "seconds"} for row in rows]
+
+    assert strip(on_ray) == strip(local)
+    assert ray.is_initialized()
+
+
+def test_without_ray_the_backend_asks_for_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails as if it were not installed
+    with pytest.raises(ValueError, match=r"pip install 'scoop_gym\[ray\]'"):
+        run_trials(**ARGS, workers=1, backend="ray")
+    with pytest.raises(ValueError, match="unknown backend"):
+        run_trials(**ARGS, workers=1, backend="dask")
