@@ -20,6 +20,7 @@ picked scoop's rate) and mean success (the picked scoop's rate).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -51,8 +52,12 @@ def _scenes(data: Dataset, objects: dict[str, ObjectSpec] | None):
 
 
 def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, ObjectSpec] | None = None,
-                       reference: str | None = None) -> dict:
+                       reference: str | None = None,
+                       pickers: Mapping[str, Callable[[np.ndarray], np.ndarray]] | None = None) -> dict:
     """Agreement, regret and success of the selector and the baselines on the test scenes (see module doc).
+
+    ``pickers``: more selectors scored the same way, by name: each maps the test grids ``(m, 1, G, G, G)``
+    (float32) to one scoop index per scene (e.g. an RL policy's choice).
 
     ``reference``: a scoop of the catalog (the original scoop ``OS``, or ``none``) that the selected scoop is
     compared with, per object and overall, with 95 % Wilson intervals over the test trials.
@@ -74,8 +79,13 @@ def evaluate_selection(model, train: Dataset, test: Dataset, objects: dict[str, 
         "best on average": np.full(len(Y), int(Y_train.mean(axis=0).argmax())),
         # Ties (common: every scoop succeeds) break toward the scoop that is better on average.
         "nearest neighbour": (Y_train[nearest] + 1e-6 * Y_train.mean(axis=0)).argmax(axis=1),
-        "oracle": Y.argmax(axis=1),
     }
+    for name, picker in (pickers or {}).items():
+        pick = np.asarray(picker(X)).astype(int).reshape(-1)
+        if pick.shape != (len(Y),) or pick.min(initial=0) < 0 or pick.max(initial=0) >= len(test.scoops):
+            raise ValueError(f"picker {name!r} must give one scoop index in [0, {len(test.scoops) - 1}] per scene")
+        picks[name] = pick
+    picks["oracle"] = Y.argmax(axis=1)
     rows = {}
     for method, pick in picks.items():
         rate = Y[np.arange(len(Y)), pick]

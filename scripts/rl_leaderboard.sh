@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The runs behind docs/leaderboard.md (SSG hand, seed 0): training, evaluation on 100 episodes, reference policies.
+#   scripts/rl_leaderboard.sh grasp      # ScoopGrasp-v0: PPO and SAC residual, PPO from scratch, scripted, random
+#   scripts/rl_leaderboard.sh select     # ScoopSelect-v0 (PPO + VoxNet on the dataset) and ScoopDesign-v0 (PPO)
+# Needs runs/ssg/data, runs/ssg/novel-data and runs/ssg/selector.pt (README: collect, train-selector).
+set -euo pipefail
+SG=${SCOOP_GYM:-scoop-gym}
+OUT=${OUT:-runs/rl}
+B=$OUT/baselines
+mkdir -p "$B"
+newest() { ls -d "$OUT"/"$1"* | sort | tail -1; }
+
+case "${1:-}" in
+grasp)
+  $SG train --algo ppo --env ScoopGrasp-v0 --hand ssg --seed 0 --out "$OUT"
+  $SG eval "$(newest ScoopGrasp-v0_ppo_ssg_s0_)" --episodes 100
+  $SG eval --baseline scripted --env ScoopGrasp-v0 --hand ssg --episodes 100 --out "$B/grasp-scripted.json"
+  $SG eval --baseline random --env ScoopGrasp-v0 --hand ssg --episodes 100 --out "$B/grasp-random.json"
+  $SG train --algo sac --env ScoopGrasp-v0 --hand ssg --seed 0 --out "$OUT"
+  $SG eval "$(newest ScoopGrasp-v0_sac_ssg_s0_)" --episodes 100
+  $SG train --algo ppo --env ScoopGrasp-v0 --hand ssg --seed 0 --out "$OUT" --tag scratch \
+      --hyperparams env_wrapper=null "policy_kwargs={net_arch: [64, 64]}"
+  $SG eval "$(ls -d "$OUT"/ScoopGrasp-v0_ppo_ssg_s0_*_scratch | sort | tail -1)" --episodes 100
+  ;;
+select)
+  $SG train --algo ppo --env ScoopSelect-v0 --hand ssg --seed 0 --out "$OUT"
+  RUN=$(newest ScoopSelect-v0_ppo_ssg_s0_)
+  $SG eval "$RUN" --episodes 100 --env-kwargs dataset=runs/ssg/novel-data --out "$RUN/eval-novel-table.json" \
+      --selection-test runs/ssg/novel-data --model runs/ssg/selector.pt --train runs/ssg/data
+  $SG eval "$RUN" --episodes 100 --env-kwargs dataset=null objects=novel --out "$RUN/eval-live-novel.json"
+  for b in cnn best-average random; do
+    $SG eval --baseline $b --env ScoopSelect-v0 --hand ssg --episodes 100 --env-kwargs dataset=null objects=novel \
+        --model runs/ssg/selector.pt --train runs/ssg/data --out "$B/select-live-novel-$b.json"
+  done
+  $SG train --algo ppo --env ScoopDesign-v0 --hand ssg --seed 0 --out "$OUT"
+  $SG eval "$(newest ScoopDesign-v0_ppo_ssg_s0_)" --episodes 100
+  for b in ga cmaes random; do
+    $SG eval --baseline $b --env ScoopDesign-v0 --hand ssg --episodes 100 --out "$B/design-$b.json"
+  done
+  ;;
+*) echo "usage: $0 grasp|select" >&2; exit 2 ;;
+esac
