@@ -6,7 +6,11 @@
 * ``data/`` — selector training data on the ``training`` objects, labelled for the catalog plus the hand's
   original (OS on the SSG, no scoop on the SoftHand);
 * ``selector.pt`` (+ ``selector.png``, the learning curve);
-* ``novel-data/`` — the ``novel`` objects' scenes labelled the same way, and ``novel-data/selection/``;
+* ``novel-data/`` — the ``novel`` objects' scenes labelled the same way, ``novel-data/selection/`` (the
+  selector against the baselines) and the experiments (:mod:`scoop_gym.agents.experiments`):
+  ``novel-data/exp1/`` (predicted against measured success on the sphere, cylinder and box) and
+  ``novel-data/exp2/`` (SSG: selected against the original scoop) or ``novel-data/exp3/`` (SoftHand: selected
+  against no scoop from an optimized hand pose);
 * ``report.md`` — what each step found, with links.
 
 Every step resumes or is deterministic, so re-running the same call finishes a killed one. ``quick`` shrinks
@@ -38,10 +42,12 @@ class PipelineBudget:
     patience: int
     novel_scenes: int
     novel_trials: int
+    pose_candidates: int = 24  # Exp 3's no-scoop pose search, per object
+    pose_trials: int = 3
 
 
 QUICK = PipelineBudget(design_pairs=60, orientations=2, train_scenes=3, train_trials=2, augment=1, epochs=40,
-                       patience=8, novel_scenes=2, novel_trials=3)
+                       patience=8, novel_scenes=2, novel_trials=5, pose_candidates=8, pose_trials=2)
 FULL = PipelineBudget(design_pairs=None, orientations=6, train_scenes=10, train_trials=3, augment=2, epochs=200,
                       patience=15, novel_scenes=3, novel_trials=5)
 
@@ -103,6 +109,9 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     selection_md = report(result)
     atomic_write_text(out / "novel-data" / "selection" / "selection.md", selection_md)
     done("novel")
+    step("experiments")
+    experiments = _experiments(fit.model, data, out / "novel-data", budget, seed, workers, progress)
+    done("experiments")
 
     feasible = sum(r["feasible"] for r in rows)
     lines = [f"# scoop_gym pipeline — {hand} ({'quick' if quick else 'full'})", "",
@@ -115,7 +124,41 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
              f"{', '.join(data.scoops)} (`data/`) | {times['collect']:.0f} |",
              f"| train | {fit_report(fit)} (`selector.pt`) | {times['train']:.0f} |",
              f"| select | {result['test_scenes']} novel scenes (`novel-data/selection/`) | {times['novel']:.0f} |",
-             "", clustered.table, "", selection_md]
+             f"| experiments | {'; '.join(experiments['summary'])} | {times['experiments']:.0f} |",
+             "", clustered.table, "", selection_md, *experiments["reports"]]
     atomic_write_text(out / "report.md", "\n".join(lines) + "\n")
     return {"hand": hand, "quick": quick, "seconds": times, "pairs": len(rows), "k": clustered.result.k,
-            "checkpoint": str(checkpoint), "selection": result}
+            "checkpoint": str(checkpoint), "selection": result, "experiments": experiments["results"]}
+
+
+def _experiments(model, train, novel: Path, budget: PipelineBudget, seed: int, workers: int, progress: bool) -> dict:
+    """Exp 1 (when the prototypes have the trials it asks for), then Exp 2 (SSG) or Exp 3 (SoftHand)."""
+    from scoop_gym.agents.experiments import experiments as ex
+    from scoop_gym.agents.experiments.no_scoop import PoseSearchSettings
+    from scoop_gym.agents.selector.data import load_dataset
+
+    test = load_dataset(novel)
+    results, summary, reports = {}, [], []
+    if budget.novel_scenes * budget.novel_trials >= ex.MIN_TRIALS_EXP1:
+        r = ex.exp1(model, train, test, novel)
+        ex.write(r, novel / "exp1")
+        results["exp1"] = r
+        summary.append(f"Exp 1: the CNN's top pick succeeds most on {r['top_pick_succeeds_most']} prototypes "
+                       "(`novel-data/exp1/`)")
+        reports.append(ex.exp1_report(r))
+    else:
+        summary.append(f"Exp 1 skipped: it asks for >= {ex.MIN_TRIALS_EXP1} trials per scoop and object")
+    if test.hand == "ssg":
+        r = ex.exp2(model, train, test, novel, reference="OS")
+        name = "exp2"
+    else:
+        search = PoseSearchSettings(candidates=budget.pose_candidates, trials=budget.pose_trials, seed=seed)
+        r = ex.exp3(model, train, test, novel, novel / "exp3", search=search, workers=workers, progress=progress)
+        name = "exp3"
+    ex.write(r, novel / name)
+    results[name] = r
+    sel, ref = r["overall"]["selected"], r["overall"]["reference"]
+    summary.append(f"Exp {r['experiment']}: selected {sel['rate']:.0%} against {r['reference']} {ref['rate']:.0%} "
+                   f"(`novel-data/{name}/`)")
+    reports.append(ex.versus_report(r))
+    return {"results": results, "summary": summary, "reports": reports}

@@ -8,6 +8,7 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options):
 * ``collect`` — voxel grids of random scenes labelled with every scoop's success rate (selector data).
 * ``train-selector`` — the VoxNet-style CNN on a collected dataset; ``select`` — its scoop per object;
   ``evaluate-selector`` — its picks on new scenes against random, best-on-average, nearest-neighbour, oracle.
+* ``experiment 1|2|3`` — the method's experiments on novel objects, each a report with plots.
 * ``pipeline`` — the whole chain, design to selection on novel objects (``--quick``: a few minutes).
 * ``demo`` — one rendered trial: PNG frames and an animated GIF.
 * ``export-stl`` — a print-ready STL of a catalog scoop.
@@ -131,6 +132,11 @@ def _add_evaluate(sub) -> None:
                         "angle drawn per trial)")
     p.add_argument("--gap", type=float, default=None, help="object-to-wall distance, m (default: randomized)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--backend", default="process", choices=("process", "ray"),
+                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
+    p.add_argument("--address", default=None,
+                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
+                        "a local Ray instance with --workers CPUs")
     p.add_argument("--no-randomize", action="store_true", help="nominal pose, friction and mass")
     p.add_argument("--out", default=None,
                    help="results JSON (default: runs/evaluate-HAND-seedS/results.json)")
@@ -152,7 +158,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     log = out.with_name(out.stem + ".trials.jsonl")
     out.parent.mkdir(parents=True, exist_ok=True)
     outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
-                          gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log)
+                          gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log,
+                          backend=args.backend, address=args.address)
     rows = summarize(outcomes)
     atomic_write_json(out, rows)
     print(format_table(rows))
@@ -251,6 +258,11 @@ def _add_collect(sub) -> None:
     p.add_argument("--augment", type=int, default=2, help="augmented copies per grid (default: 2)")
     p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--backend", default="process", choices=("process", "ray"),
+                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
+    p.add_argument("--address", default=None,
+                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
+                        "a local Ray instance with --workers CPUs")
     p.add_argument("--out", required=True, help="dataset folder")
     p.set_defaults(func=cmd_collect)
 
@@ -268,7 +280,8 @@ def cmd_collect(args: argparse.Namespace) -> int:
     scoops = args.scoops or ",".join(CATALOGS[hand])
     settings = CollectSettings(hand=hand, scoops=scoops, objects=args.objects, entries_per_object=args.entries,
                                trials=args.trials, augment=args.augment, seed=args.seed)
-    n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True)
+    n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True, backend=args.backend,
+                address=args.address)
     print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}")
     return 0
 
@@ -396,6 +409,58 @@ def cmd_evaluate_selector(args: argparse.Namespace) -> int:
     atomic_write_text(out / "selection.md", report(result))
     atomic_write_bytes(out / "selection.png", plot_png(result))
     print(report(result))
+    print(f"-> {out}")
+    return 0
+
+
+# -- experiment -------------------------------------------------------------------------------------
+def _add_experiment(sub) -> None:
+    p = sub.add_parser("experiment", help="Exp 1, 2 or 3 on novel objects: a report with plots",
+                       description="Exp 1: predicted vs measured success per scoop on a sphere, a cylinder and a "
+                                   "box (novel_sphere, novel_cylinder, novel_box). Exp 2: the selected scoop vs the "
+                                   "original scoop (SSG). Exp 3: the selected scoop vs no scoop from a hand pose "
+                                   "[x, y, z, yaw] optimized per object (SoftHand; runs trials, resumes). Writes "
+                                   "report.md, result.json and result.png.")
+    p.add_argument("number", type=int, choices=(1, 2, 3), help="which experiment")
+    p.add_argument("--model", required=True, help="checkpoint from scoop-gym train-selector")
+    p.add_argument("--train", required=True, help="the dataset the selector was trained on")
+    p.add_argument("--test", required=True, help="a dataset of novel scenes, same hand and scoops "
+                                                 "(scoop-gym collect --objects novel)")
+    p.add_argument("--objects", default=None,
+                   help="Exp 1: comma list of test objects (default: novel_sphere,novel_cylinder,novel_box)")
+    p.add_argument("--reference", default="OS", help="Exp 2: the scoop to compare with (default: OS)")
+    p.add_argument("--pose-candidates", type=int, default=24, help="Exp 3: poses tried per object (default: 24)")
+    p.add_argument("--pose-trials", type=int, default=3, help="Exp 3: trials per pose in round one (default: 3)")
+    p.add_argument("--seed", type=int, default=0, help="Exp 3: seed of the pose search (default: 0)")
+    p.add_argument("--workers", type=int, default=None, help="Exp 3: processes (default: all cores)")
+    p.add_argument("--out", default=None, help="output folder (default: TEST/expN)")
+    p.set_defaults(func=cmd_experiment)
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.experiments import experiments as ex
+    from scoop_gym.agents.experiments.no_scoop import PoseSearchSettings
+    from scoop_gym.agents.selector.data import load_dataset
+    from scoop_gym.agents.selector.train import load_checkpoint
+    from scoop_gym.trials import default_workers
+
+    for name in ("--pose-candidates", "--pose-trials", "--workers"):
+        _check_positive(name, getattr(args, name[2:].replace("-", "_")))
+    model, meta = load_checkpoint(args.model)
+    train, test = load_dataset(args.train), load_dataset(args.test)
+    out = Path(args.out) if args.out else Path(args.test) / f"exp{args.number}"
+    common = {"model_scoops": meta.get("scoop_names")}
+    if args.number == 1:
+        objects = tuple(o.strip() for o in args.objects.split(",") if o.strip()) if args.objects else ex.PROTOTYPES
+        result = ex.exp1(model, train, test, args.test, objects=objects, **common)
+    elif args.number == 2:
+        result = ex.exp2(model, train, test, args.test, reference=args.reference, **common)
+    else:
+        search = PoseSearchSettings(candidates=args.pose_candidates, trials=args.pose_trials, seed=args.seed)
+        result = ex.exp3(model, train, test, args.test, out, search=search,
+                         workers=args.workers or default_workers(), progress=True, **common)
+    report = ex.write(result, out)
+    print(report.read_text(encoding="utf-8"))
     print(f"-> {out}")
     return 0
 
@@ -744,7 +809,7 @@ def cmd_cluster(args: argparse.Namespace) -> int:
 # Each subcommand registers its parser here; add new ones to this list.
 SUBCOMMANDS: tuple[Callable[[Any], None], ...] = (
     _add_evaluate, _add_design, _add_cluster, _add_fidelity, _add_collect, _add_train_selector, _add_select,
-    _add_evaluate_selector, _add_pipeline, _add_demo, _add_export_stl, _add_bench, _add_validate,
+    _add_evaluate_selector, _add_experiment, _add_pipeline, _add_demo, _add_export_stl, _add_bench, _add_validate,
 )
 
 

@@ -55,6 +55,7 @@ class TrialSpec:
     randomize: bool = True
     solver: object = None
     object_yaw: float | None = None  # None: the object faces the wall (ScoopGraspEnv's object_yaw)
+    hand_pose: object = None  # a HandPose: grasp from that pose (PoseGraspController) instead of the scoop grasp
 
     def key(self) -> str:
         """Identifies the trial in a resumable log: everything its outcome depends on."""
@@ -63,6 +64,8 @@ class TrialSpec:
                   self.gap, self.randomize, None if self.solver is None else vars(self.solver)]
         if self.object_yaw is not None:  # appended only when set: keys of older logs stay valid
             fields.append(self.object_yaw)
+        if self.hand_pose is not None:
+            fields.append(self.hand_pose.to_dict())
         text = json.dumps(fields, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:20]
 
@@ -70,14 +73,17 @@ class TrialSpec:
 _WORKER_ENVS: dict = {}
 
 
-def _env_for(hand: str, solver, randomize: bool):
-    """One env per (hand, solver, randomize) per process, reused across trials via reset options."""
+def _env_for(hand: str, solver, randomize: bool, wall_contact: bool = True):
+    """One env per (hand, solver, randomize, wall-contact rule) per process, reused across trials via reset
+    options."""
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+    from scoop_gym.scene.task import SuccessCriteria
 
-    key = (hand, solver, randomize)
+    key = (hand, solver, randomize, wall_contact)
     env = _WORKER_ENVS.get(key)
     if env is None:
-        env = ScoopGraspEnv(hand=hand, scoop=None, randomize=randomize, solver=solver)
+        env = ScoopGraspEnv(hand=hand, scoop=None, randomize=randomize, solver=solver,
+                            criteria=SuccessCriteria(require_wall_contact=wall_contact))
         _WORKER_ENVS[key] = env
     return env
 
@@ -86,11 +92,24 @@ def run_one(spec: TrialSpec) -> TrialOutcome:
     """Run one trial in this process."""
     from scoop_gym.control.scripted import ScoopGraspController
 
-    env = _env_for(spec.hand, spec.solver, spec.randomize)
+    pose = spec.hand_pose
+    env = _env_for(spec.hand, spec.solver, spec.randomize, wall_contact=pose is None)
     obs, info = env.reset(seed=spec.seed, options={"scoop": spec.scoop, "object": spec.obj,
                                                    "wall_angle": spec.wall_angle, "gap": spec.gap,
-                                                   "object_yaw": spec.object_yaw})
-    controller = ScoopGraspController(env.control_dt)
+                                                   "object_yaw": spec.object_yaw,
+                                                   "hand_yaw": 0.0 if pose is None else pose.yaw})
+    if pose is None:
+        controller = ScoopGraspController(env.control_dt)
+    else:
+        from scoop_gym.control.pose_grasp import PoseGraspController, wall_clearance
+
+        layout = env.layout
+        center_w = layout.to_wall(layout.object_position)
+        if wall_clearance(env.hand_spec, pose, center_w, layout.object_height) < 0.0:
+            # The pose puts the open hand into the wall in this scene: not a pose the arm could take.
+            return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
+                                float(info["gap"]), False, "hand_in_wall", 0, info["phase"])
+        controller = PoseGraspController(env.control_dt, pose.target_w(center_w, layout.object_height))
     steps = 0
     while True:
         obs, _, terminated, truncated, info = env.step(controller(obs))

@@ -134,6 +134,22 @@ def test_design_runs_on_the_shared_ray_module(local_ray, tmp_path):
     assert ray.is_initialized()
 
 
+def test_evaluate_and_collect_take_the_ray_backend_from_the_command_line(local_ray, tmp_path, capsys):
+    from scoop_gym.cli import main
+
+    out = tmp_path / "eval" / "results.json"
+    assert main(["evaluate", "--hand", "ssg", "--scoops", "OS", "--objects", "tea_box", "--trials", "2",
+                 "--workers", "2", "--backend", "ray", "--out", str(out)]) == 0
+    assert [(r["scoop"], r["trials"]) for r in json.loads(out.read_text())] == [("OS", 2)]
+    data = tmp_path / "data"
+    assert main(["collect", "--hand", "ssg", "--scoops", "OS", "--objects", "tea_box", "--entries", "2",
+                 "--trials", "1", "--augment", "0", "--workers", "2", "--backend", "ray", "--out", str(data)]) == 0
+    assert "2 scenes" in capsys.readouterr().out
+    assert len((data / ENTRIES_FILE).read_text().splitlines()) == 2
+    with pytest.raises(SystemExit):  # argparse: invalid choice
+        main(["evaluate", "--hand", "ssg", "--backend", "dask"])
+
+
 def test_without_ray_the_backend_asks_for_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails as if it were not installed
     with pytest.raises(ValueError, match=r"pip install 'scoop_gym\[ray\]'"):

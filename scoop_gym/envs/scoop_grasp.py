@@ -12,6 +12,7 @@ from gymnasium.utils import EzPickle
 
 from scoop_gym.control.action import ACTION_SIZE, decode_action
 from scoop_gym.control.phases import Phase
+from scoop_gym.control.pose_grasp import hand_points
 from scoop_gym.control.signals import STATE_SIZE, Signals
 from scoop_gym.design import ORIGINAL_SCOOP, ScoopDesign, resolve_scoop
 from scoop_gym.hands import get_hand
@@ -102,13 +103,17 @@ class ScoopGraspEnv(gym.Env, EzPickle):
       faces the wall (yaw = γc, or γc + π at random). With a yaw, the wall stands at
       ``wall_angle − object_yaw`` in the object's own frame: the object–wall pairs of the
       design set (``scoop-gym design``) are replayed with ``object_yaw=0``.
+    - ``hand_yaw``: an extra turn of the hand about the vertical, rad, on top of the plate-parallel
+      start orientation (default 0). With no scoop it sets the hand pose of a grasp from a chosen
+      pose (:class:`scoop_gym.control.pose_grasp.PoseGraspController`, with
+      ``criteria=SuccessCriteria(require_wall_contact=False)``).
 
-    ``reset(options={"scoop": ..., "object": ..., "wall_angle": ..., "gap": ..., "object_yaw": ...})`` changes any
-    of these for that episode and the following ones without rebuilding the env.
+    ``reset(options={"scoop": ..., "object": ..., "wall_angle": ..., "gap": ..., "object_yaw": ...,
+    "hand_yaw": ...})`` changes any of these for that episode and the following ones without rebuilding the env.
 
     ## Version History
     - v0: initial release. Since then, without a version bump (no outcome of the built-in
-      training set changes): ``obs_mode="voxel"`` and ``object_yaw`` added; the
+      training set changes): ``obs_mode="voxel"``, ``object_yaw`` and ``hand_yaw`` added; the
       ``scoop_did_not_fit`` test allows the tip up to half the height of objects under 2 cm
       (it used to ask for a tip below the table).
     """
@@ -119,9 +124,9 @@ class ScoopGraspEnv(gym.Env, EzPickle):
                  wall_angle: float | None = None, gap: float | None = None, randomize: bool = True,
                  render_mode: str | None = None, obs_mode: str = "state", solver: SolverSettings | None = None,
                  max_episode_steps: int = 160, criteria: SuccessCriteria | None = None,
-                 object_yaw: float | None = None):
+                 object_yaw: float | None = None, hand_yaw: float = 0.0):
         EzPickle.__init__(self, hand, scoop, object, wall_angle, gap, randomize, render_mode, obs_mode, solver,
-                          max_episode_steps, criteria, object_yaw)
+                          max_episode_steps, criteria, object_yaw, hand_yaw)
         self.hand_spec = get_hand(hand)
         self.hand_name = self.hand_spec.name
         if isinstance(scoop, str) and scoop.lower() == "original":
@@ -131,6 +136,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.wall_angle = self._check_angle(wall_angle)
         self.gap = self._check_gap(gap)
         self.object_yaw = self._check_angle(object_yaw)
+        self.hand_yaw = self._check_hand_yaw(hand_yaw)
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
         if obs_mode not in OBS_MODES:
@@ -175,6 +181,13 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         return a
 
     @staticmethod
+    def _check_hand_yaw(hand_yaw):
+        a = float(hand_yaw)
+        if not math.isfinite(a):
+            raise ValueError(f"hand_yaw must be a finite angle in rad, got {hand_yaw!r}")
+        return a
+
+    @staticmethod
     def _check_gap(gap):
         if gap is None:
             return None
@@ -187,10 +200,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = set(options) - {"scoop", "object", "wall_angle", "gap", "object_yaw"}
+        unknown = set(options) - {"scoop", "object", "wall_angle", "gap", "object_yaw", "hand_yaw"}
         if unknown:
             raise ValueError(f"unknown reset option(s) {sorted(unknown)}; use scoop, object, wall_angle, gap, "
-                             "object_yaw")
+                             "object_yaw, hand_yaw")
         if "scoop" in options:
             self.scoop = resolve_scoop(self.hand_name, options["scoop"])
         if "object" in options:
@@ -201,6 +214,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             self.gap = self._check_gap(options["gap"])
         if "object_yaw" in options:
             self.object_yaw = self._check_angle(options["object_yaw"])
+        if "hand_yaw" in options:
+            self.hand_yaw = self._check_hand_yaw(options["hand_yaw"])
 
         rng = self.np_random
         self.object = self.objects[int(rng.integers(len(self.objects)))] if len(self.objects) > 1 \
@@ -296,7 +311,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         # {H} in a top grasp: z_H down, x_H turned by the hand yaw ψ about the world vertical.
         # γs turns the plate about z_s = z_H, which points down: in the world the plate normal
         # is at ψ − γs, so the plate is parallel to the wall for ψ = γc + γs.
-        gamma_h = layout.wall_angle + gamma_s
+        gamma_h = layout.wall_angle + gamma_s + self.hand_yaw
         orientation = pybullet.getQuaternionFromEuler([math.pi, 0.0, 0.0])
         orientation = pybullet.multiplyTransforms([0, 0, 0], pybullet.getQuaternionFromEuler([0, 0, gamma_h]),
                                                   [0, 0, 0], orientation)[1]
@@ -318,6 +333,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         # Place {H} so that its front-most point is START_WALL_DISTANCE from the wall and its
         # centre line passes over the object's centre.
         face_along_wall = max(float((R @ p) @ x_w) for p in front)
+        # The open fingers too (their pads' half thickness included): turned by hand_yaw they can lead the palm.
+        # For the catalog scoops and no scoop at hand_yaw 0 they never do, so those start poses are unchanged.
+        finger_points, finger_radii = hand_points(spec)
+        face_along_wall = max(face_along_wall, float(((finger_points @ R.T) @ x_w + finger_radii).max()))
         hand_x = -START_WALL_DISTANCE - face_along_wall
         obj_w = layout.to_wall(layout.object_position)
         hand_w = np.array([hand_x, obj_w[1], layout.object_height + START_CLEARANCE + lowest])

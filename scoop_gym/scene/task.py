@@ -38,6 +38,9 @@ class SuccessCriteria:
         max_speed: any body faster than this is a physics blow-up, m/s.
         release_height: hand rise after closing beyond which an object no longer touched by the
             hand counts as lost (the episode ends early), m.
+        require_wall_contact: a grasp that closes without having touched the wall fails
+            (``no_wall_contact``). True for the scoop grasp; False for a grasp from a chosen hand pose
+            (:mod:`scoop_gym.control.pose_grasp`), which need not use the wall.
     """
 
     lift_height: float = 0.06
@@ -47,6 +50,7 @@ class SuccessCriteria:
     knock_tilt: float = 0.35
     max_speed: float = 5.0
     release_height: float = 0.03
+    require_wall_contact: bool = True
 
 
 @dataclass
@@ -124,7 +128,7 @@ class ScoopTask:
         if st.phase < Phase.CLOSE and closure_command >= 0.5:
             st.phase = Phase.CLOSE
             st.close_height = hand_z
-            if not st.touched_wall:
+            if not st.touched_wall and c.require_wall_contact:
                 self._flag("no_wall_contact")
             if scoop_tip_w is not None:
                 # The plate must be beside the object (between it and the wall), not on top of it.
@@ -165,7 +169,7 @@ class ScoopTask:
         st = self.state
         if st.flags:
             return st.flags[0]
-        if not st.touched_wall:
+        if not st.touched_wall and self.criteria.require_wall_contact:
             return "no_wall_contact"
         if st.phase == Phase.LIFT:
             if st.max_rise < 0.01:
