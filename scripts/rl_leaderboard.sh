@@ -37,6 +37,8 @@ select)
   for b in ga cmaes random; do
     $SG eval --baseline $b --env ScoopDesign-v0 --hand ssg --episodes 100 --out "$B/design-$b.json"
   done
+  $SG train --algo ppo --env ScoopDesign-v0 --hand ssg --seed 0 --out "$OUT" --steps 80000 --tag long
+  $SG eval "$(ls -d "$OUT"/ScoopDesign-v0_ppo_ssg_s0_*_long | sort | tail -1)" --episodes 100
   ;;
 *) echo "usage: $0 grasp|select" >&2; exit 2 ;;
 esac
