@@ -13,6 +13,8 @@ attempt that finishes returns results, so a dead worker loses no result and repe
 
 from __future__ import annotations
 
+import multiprocessing
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
@@ -74,8 +76,20 @@ def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int = 1, 
         yield from _pool_tasks(fn, tasks, workers, chunk)
 
 
+def _pool_context():
+    """The pool's start method: fork, unless Ray runs in this process.
+
+    A child forked from a process with Ray's gRPC threads crashes (SIGSEGV) when it frees their state, so with
+    Ray initialized the workers come from a fresh forkserver instead.
+    """
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        return multiprocessing.get_context("forkserver")
+    return None
+
+
 def _pool_tasks(fn, tasks, workers: int, chunk: int) -> Iterator[tuple[int, Any]]:
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
         pending = {pool.submit(_run_chunk, fn, items): start for start, items in _chunks(tasks, chunk)}
         try:
             while pending:

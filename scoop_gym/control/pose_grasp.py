@@ -21,6 +21,7 @@ import numpy as np
 
 from scoop_gym.control.action import encode_action
 from scoop_gym.control.phases import Phase
+from scoop_gym.control.scripted import lift_and_carry
 from scoop_gym.control.signals import Signals
 from scoop_gym.hands.base import HandSpec
 from scoop_gym.hands.kinematics import finger_chains
@@ -177,11 +178,4 @@ class PoseGraspController:
 
     def _lift(self, s: Signals) -> np.ndarray:
         g = self.gains
-        rise = s.hand_position[2] - self.lift_start[2]
-        away = self.lift_start[0] - s.hand_position[0]
-        v = np.zeros(3)
-        if rise < g.lift_height:
-            v[2] = g.lift_speed
-        if away < g.carry_distance:
-            v[0] = -0.5 * g.lift_speed
-        return encode_action(v, 1.0)
+        return lift_and_carry(s, self.lift_start, g.lift_height, g.carry_distance, g.lift_speed)

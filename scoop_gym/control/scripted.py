@@ -134,14 +134,23 @@ class ScoopGraspController:
         return encode_action([0.0, 0.0, v_up], 1.0)
 
     def _lift(self, s: Signals) -> np.ndarray:
-        # Lift and pull away from the wall together: the object leaves the wall at once, so wall
-        # friction does not hold it back, while the scoop stays between object and wall.
         g = self.gains
-        rise = s.hand_position[2] - self.lift_start[2]
-        away = self.lift_start[0] - s.hand_position[0]
-        v = np.zeros(3)
-        if rise < g.lift_height:
-            v[2] = g.lift_speed
-        if away < g.carry_distance:
-            v[0] = -0.5 * g.lift_speed
-        return encode_action(v, 1.0)
+        return lift_and_carry(s, self.lift_start, g.lift_height, g.carry_distance, g.lift_speed)
+
+
+def lift_and_carry(s: Signals, lift_start: np.ndarray, lift_height: float, carry_distance: float,
+                   lift_speed: float) -> np.ndarray:
+    """Fingers closed; lift ``lift_height`` (m) above ``lift_start`` ({W}) and carry ``carry_distance`` (m) away
+    from the wall, both at once, at ``lift_speed`` up and half of it away (m/s).
+
+    Lifting and pulling away together lets the object leave the wall at once, so wall friction does not hold it
+    back, while a scoop stays between object and wall.
+    """
+    rise = s.hand_position[2] - lift_start[2]
+    away = lift_start[0] - s.hand_position[0]
+    v = np.zeros(3)
+    if rise < lift_height:
+        v[2] = lift_speed
+    if away < carry_distance:
+        v[0] = -0.5 * lift_speed
+    return encode_action(v, 1.0)
