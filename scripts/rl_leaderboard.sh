@@ -2,7 +2,9 @@
 # The runs behind docs/leaderboard.md (SSG hand, seed 0): training, evaluation on 100 episodes, reference policies.
 #   scripts/rl_leaderboard.sh grasp      # ScoopGrasp-v0: PPO and SAC residual, PPO from scratch, scripted, random
 #   scripts/rl_leaderboard.sh select     # ScoopSelect-v0 (PPO + VoxNet on the dataset) and ScoopDesign-v0 (PPO)
-# Needs runs/ssg/data, runs/ssg/novel-data and runs/ssg/selector.pt (README: collect, train-selector).
+#   scripts/rl_leaderboard.sh select-more  # ScoopSelect-v0 on the SoftHand (2A-2D) and the designed SSG catalog
+# Needs runs/ssg/data, runs/ssg/novel-data and runs/ssg/selector.pt (README: collect, train-selector); select-more
+# needs runs/softhand/{data,novel-data,selector.pt} (docs/experiments.md) and runs/pipeline-ssg (scoop-gym pipeline).
 set -euo pipefail
 SG=${SCOOP_GYM:-scoop-gym}
 OUT=${OUT:-runs/rl}
@@ -40,5 +42,28 @@ select)
   $SG train --algo ppo --env ScoopDesign-v0 --hand ssg --seed 0 --out "$OUT" --steps 80000 --tag long
   $SG eval "$(ls -d "$OUT"/ScoopDesign-v0_ppo_ssg_s0_*_long | sort | tail -1)" --episodes 100
   ;;
-*) echo "usage: $0 grasp|select" >&2; exit 2 ;;
+select-more)
+  # name DATA NOVEL MODEL HAND TAG LIVE_SCOOPS: PPO on DATA, then the table and live comparisons with the CNN MODEL
+  compare() {
+    local name=$1 data=$2 novel=$3 model=$4 hand=$5 tag=$6 scoops=$7
+    $SG train --algo ppo --env ScoopSelect-v0 --hand "$hand" --seed 0 --out "$OUT" --env-kwargs dataset="$data" \
+        ${tag:+--tag "$tag"}
+    local run
+    run=$(ls -d "$OUT"/ScoopSelect-v0_ppo_"$hand"_s0_*${tag:+_$tag} | sort | tail -1)
+    $SG eval "$run" --episodes 100 --env-kwargs dataset="$novel" --out "$run/eval-novel-table.json" \
+        --selection-test "$novel" --model "$model" --train "$data"
+    local live="dataset=null objects=novel${scoops:+ scoops=$scoops}"
+    # shellcheck disable=SC2086  # $live is several KEY=VALUE words
+    $SG eval "$run" --episodes 100 --env-kwargs $live --out "$run/eval-live-novel.json"
+    for b in cnn best-average random; do
+      # shellcheck disable=SC2086
+      $SG eval --baseline $b --env ScoopSelect-v0 --hand "$hand" --episodes 100 --env-kwargs $live \
+          --model "$model" --train "$data" --out "$B/select-$name-live-novel-$b.json"
+    done
+  }
+  compare softhand runs/softhand/data runs/softhand/novel-data runs/softhand/selector.pt softhand "" ""
+  compare designed runs/pipeline-ssg/data runs/pipeline-ssg/novel-data runs/pipeline-ssg/selector.pt ssg designed \
+      runs/pipeline-ssg/design/catalog/catalog.json,OS
+  ;;
+*) echo "usage: $0 grasp|select|select-more" >&2; exit 2 ;;
 esac
