@@ -222,3 +222,20 @@ def test_selection_metrics_score_any_picker(monkeypatch):
     assert list(r["methods"]).index("agent") < list(r["methods"]).index("oracle")
     with pytest.raises(ValueError, match="one scoop index"):
         ev.evaluate_selection(None, train, test, pickers={"bad": lambda X: np.array([0, 2])})
+
+
+def test_subprocess_and_in_process_vec_envs_train_the_same_policy(tmp_path):
+    # ScoopDesign-v0's default is SubprocVecEnv x2 (measured faster with free cores); the choice must not change
+    # what a seed trains.
+    import zipfile
+
+    weights = {}
+    for vec in ("subproc", "dummy"):
+        out = tmp_path / vec
+        assert main(["train", "--algo", "ppo", "--env", "ScoopDesign-v0", "--steps", "128", "--seed", "0",
+                     "--out", str(out), "--hyperparams", f"vec_env={vec}", "n_steps=32", "batch_size=32",
+                     "n_epochs=1", "--no-tensorboard"]) == 0
+        (run,) = out.iterdir()
+        weights[vec] = zipfile.ZipFile(run / "model.zip").read("policy.pth")
+    assert load_hyperparams("ScoopDesign-v0", "ppo")["vec_env"] == "subproc"
+    assert weights["subproc"] == weights["dummy"]

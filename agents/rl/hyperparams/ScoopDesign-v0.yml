@@ -6,7 +6,7 @@ ppo:
   n_timesteps: 30000
   policy: MlpPolicy
   n_envs: 2
-  vec_env: dummy       # measured fastest on the loaded 2-core machine (docs/leaderboard.md)
+  vec_env: subproc     # measured fastest with 2 free cores (docs/leaderboard.md; on a loaded machine: dummy)
   env_kwargs: {objects: design}
   env_wrapper:
     # metres -> decimetres (height, depth, breadth, half sizes, gap), kg and cos/sin as they are
