@@ -14,7 +14,6 @@ A dataset folder holds:
 
 from __future__ import annotations
 
-import base64
 import json
 import os
 from dataclasses import dataclass
@@ -24,21 +23,12 @@ import numpy as np
 
 from scoop_gym.jsonl import read_jsonl
 
+# The grid codec lives with the grid (scoop_gym reads datasets too: ScoopSelect-v0's dataset mode); re-exported here.
+from scoop_gym.perception.voxels import pack_grid as pack_grid
+from scoop_gym.perception.voxels import unpack_grid
+
 SETTINGS_FILE = "dataset.json"
 ENTRIES_FILE = "entries.jsonl"
-
-
-def pack_grid(grid: np.ndarray) -> str:
-    """A uint8 occupancy grid as base64 of its packed bits."""
-    return base64.b64encode(np.packbits(np.asarray(grid, dtype=np.uint8).ravel())).decode("ascii")
-
-
-def unpack_grid(text: str, size: int) -> np.ndarray:
-    """Inverse of :func:`pack_grid` for a ``(size, size, size)`` grid."""
-    bits = np.unpackbits(np.frombuffer(base64.b64decode(text), dtype=np.uint8))
-    if len(bits) < size**3:
-        raise ValueError(f"a packed grid holds {len(bits)} cells, expected {size ** 3}")
-    return bits[: size**3].reshape(size, size, size)
 
 
 def read_entries(path: str | os.PathLike) -> list[dict]:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import base64
 import json
 import os
 from pathlib import Path
@@ -17,6 +16,7 @@ from scoop_gym.design import CATALOGS, resolve_scoop_list
 from scoop_gym.envs.scoop_grasp import VOXEL_SHAPE, ScoopGraspEnv
 from scoop_gym.hands import get_hand
 from scoop_gym.jsonl import read_jsonl
+from scoop_gym.perception.voxels import unpack_grid
 
 
 class ScoopSelectEnv(gym.Env, EzPickle):
@@ -179,10 +179,8 @@ class _Table:
     def grid(self, scene: int, index: int) -> np.ndarray:
         key = (scene, index)
         if key not in self._cache:
-            bits = np.unpackbits(np.frombuffer(base64.b64decode(self.rows[scene]["grids"][index]), dtype=np.uint8))
-            if len(bits) < self.size**3:
-                raise ValueError(f"a stored grid holds {len(bits)} cells, expected {self.size ** 3}")
-            self._cache[key] = bits[: self.size**3].reshape((1,) + (self.size,) * 3).astype(np.float32)
+            grid = unpack_grid(self.rows[scene]["grids"][index], self.size)
+            self._cache[key] = grid[None].astype(np.float32)
         return self._cache[key].copy()
 
 

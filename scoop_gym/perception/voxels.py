@@ -8,6 +8,7 @@ the ``BOUNDARY_SHIFT`` that keeps surfaces at round positions in one cell.
 
 from __future__ import annotations
 
+import base64
 import math
 from dataclasses import dataclass
 
@@ -191,3 +192,16 @@ def check_rotation(rotation: np.ndarray) -> np.ndarray:
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
         raise ValueError("rotation must be orthonormal with determinant +1 (columns = grid axes in the world)")
     return R
+
+
+def pack_grid(grid: np.ndarray) -> str:
+    """A uint8 occupancy grid as base64 of its packed bits (C order): how datasets store grids."""
+    return base64.b64encode(np.packbits(np.asarray(grid, dtype=np.uint8).ravel())).decode("ascii")
+
+
+def unpack_grid(text: str, size: int) -> np.ndarray:
+    """Inverse of :func:`pack_grid` for a ``(size, size, size)`` grid (uint8)."""
+    bits = np.unpackbits(np.frombuffer(base64.b64decode(text), dtype=np.uint8))
+    if len(bits) < size**3:
+        raise ValueError(f"a packed grid holds {len(bits)} cells, expected {size ** 3}")
+    return bits[: size**3].reshape(size, size, size)
