@@ -115,6 +115,17 @@ def format_table(rows: Sequence[dict]) -> str:
 
 
 # -- evaluate ---------------------------------------------------------------------------------------
+def _add_backend_args(p) -> None:
+    """``--backend`` and ``--address``: where long runs' tasks execute (scoop_gym.parallel)."""
+    from scoop_gym.parallel import BACKENDS
+
+    p.add_argument("--backend", default="process", choices=BACKENDS,
+                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
+    p.add_argument("--address", default=None,
+                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
+                        "a local Ray instance with --workers CPUs")
+
+
 def _add_evaluate(sub) -> None:
     p = sub.add_parser("evaluate", help="run scripted scoop grasp trials and write success rates",
                        description="Run TRIALS scripted scoop grasps per (scoop, object[, wall angle]) and "
@@ -134,11 +145,7 @@ def _add_evaluate(sub) -> None:
                         "angle drawn per trial)")
     p.add_argument("--gap", type=float, default=None, help="object-to-wall distance, m (default: randomized)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    p.add_argument("--backend", default="process", choices=("process", "ray"),
-                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
-    p.add_argument("--address", default=None,
-                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
-                        "a local Ray instance with --workers CPUs")
+    _add_backend_args(p)
     p.add_argument("--no-randomize", action="store_true", help="nominal pose, friction and mass")
     p.add_argument("--out", default=None,
                    help="results JSON (default: runs/evaluate-HAND-seedS/results.json)")
@@ -199,11 +206,7 @@ def _add_design(sub) -> None:
     p.add_argument("--rollout-trials", type=int, default=3, help="trials per design with --objective rollout")
     p.add_argument("--limit", type=int, default=None, help="design only the first N pairs")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    p.add_argument("--backend", default="process",
-                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
-    p.add_argument("--address", default=None,
-                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
-                        "a local Ray instance with --workers CPUs")
+    _add_backend_args(p)
     p.add_argument("--out", required=True, help="run folder")
     p.set_defaults(func=cmd_design)
 
@@ -260,11 +263,7 @@ def _add_collect(sub) -> None:
     p.add_argument("--augment", type=int, default=2, help="augmented copies per grid (default: 2)")
     p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    p.add_argument("--backend", default="process", choices=("process", "ray"),
-                   help="process (a local pool) or ray (Ray tasks; needs the ray extra) (default: process)")
-    p.add_argument("--address", default=None,
-                   help="with --backend ray: the cluster to join ('auto', 'ray://HOST:10001'); default: start "
-                        "a local Ray instance with --workers CPUs")
+    _add_backend_args(p)
     p.add_argument("--out", required=True, help="dataset folder")
     p.set_defaults(func=cmd_collect)
 

@@ -3,6 +3,9 @@
 A row is written whole, flushed and fsynced as soon as it is known. A kill can tear at most
 the last line; readers skip lines that do not parse, and the next writer ends such a line
 first so that its own rows start clean.
+
+:func:`pin_settings` keeps the settings a log was started with beside it, so that a resume with
+other settings is refused instead of mixing rows of two runs.
 """
 
 from __future__ import annotations
@@ -48,3 +51,26 @@ def appender(path: str | os.PathLike, after: Callable[[dict], None] | None = Non
                 after(row)
 
         yield append
+
+
+def pin_settings(path: str | os.PathLike, settings: dict, what: str) -> None:
+    """Write ``settings`` to ``path`` (JSON) the first time; later, refuse any that differ from those stored.
+
+    Only the keys of ``settings`` are compared (a stored file may hold more). ``what`` names the run in the
+    error, e.g. ``"a design run"``.
+
+    Raises:
+        ValueError: the stored settings differ; the message lists each differing key as (stored, asked).
+    """
+    from scoop_gym.atomic import atomic_write_json
+
+    if not os.path.exists(path):
+        atomic_write_json(path, settings)
+        return
+    with open(path, encoding="utf-8") as fh:
+        theirs = json.load(fh)
+    diff = {k: (theirs.get(k), v) for k, v in settings.items() if theirs.get(k) != v}
+    if diff:
+        folder = os.path.dirname(os.fspath(path)) or "."
+        raise ValueError(f"{folder} holds {what} with other settings {diff} (stored, asked); use another --out "
+                         "or the same settings")

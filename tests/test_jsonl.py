@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
-from scoop_gym.jsonl import appender, read_jsonl
+import json
+
+import pytest
+
+from scoop_gym.jsonl import appender, pin_settings, read_jsonl
 
 
 def test_torn_line_is_skipped_and_ended(tmp_path):
@@ -17,3 +21,12 @@ def test_torn_line_is_skipped_and_ended(tmp_path):
     assert read_jsonl(log, "k") == [{"k": "a", "v": 1}, {"k": "b", "v": 2}]
     assert log.read_text().splitlines()[2] == '{"k": "b", "v": 2}'  # the new row starts on its own line
     assert read_jsonl(tmp_path / "missing.jsonl", "k") == []
+
+
+def test_pin_settings_writes_once_then_refuses_other_settings(tmp_path):
+    path = tmp_path / "run.json"
+    pin_settings(path, {"seed": 0, "hand": "ssg"}, "a design run")
+    pin_settings(path, {"seed": 0}, "a design run")  # a subset of the stored keys matches
+    with pytest.raises(ValueError, match=r"holds a design run with other settings \{'seed': \(0, 1\)\}"):
+        pin_settings(path, {"seed": 1, "hand": "ssg"}, "a design run")
+    assert json.loads(path.read_text()) == {"seed": 0, "hand": "ssg"}  # never overwritten

@@ -12,7 +12,6 @@ which pairs finish.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import time
@@ -24,11 +23,10 @@ import numpy as np
 from scoop_gym.agents.design import optimizers
 from scoop_gym.agents.design.objectives import OBJECTIVES, QuasiStaticObjective, RolloutObjective
 
-from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design.space import SPACE_DIM, from_unit_cube
 from scoop_gym.grasp.quality import QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
-from scoop_gym.jsonl import appender, read_jsonl
+from scoop_gym.jsonl import appender, pin_settings, read_jsonl
 from scoop_gym.objects import ObjectSpec
 from scoop_gym.parallel import check_backend, run_tasks
 
@@ -153,20 +151,6 @@ def read_designs(path: str | os.PathLike) -> list[dict]:
     return read_jsonl(path, "pair")
 
 
-def _check_settings(out: Path, settings: DesignSettings) -> None:
-    path = out / SETTINGS_FILE
-    mine = asdict(settings)
-    if path.exists():
-        theirs = json.loads(path.read_text(encoding="utf-8"))
-        stored = {k: theirs.get(k) for k in mine}
-        if stored != mine:
-            diff = {k: (stored[k], mine[k]) for k in mine if stored[k] != mine[k]}
-            raise ValueError(f"{out} holds a design run with other settings {diff} (stored, asked); "
-                             "use another --out or the same settings")
-    else:
-        atomic_write_json(path, mine)
-
-
 def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str | os.PathLike,
                workers: int = 1, progress: bool = False, limit: int | None = None, backend: str = "process",
                address: str | None = None) -> list[dict]:
@@ -189,7 +173,7 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    _check_settings(out, settings)
+    pin_settings(out / SETTINGS_FILE, asdict(settings), "a design run")
     pairs = make_pairs(objects, settings.orientations, settings.seed)
     if limit is not None:
         pairs = pairs[:limit]

@@ -17,7 +17,6 @@ and a resume with other settings is refused). Format: :mod:`scoop_gym.agents.sel
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Sequence
@@ -26,9 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scoop_gym.atomic import atomic_write_json
 from scoop_gym.design import ScoopDesign, resolve_scoop_list
-from scoop_gym.jsonl import appender
+from scoop_gym.jsonl import appender, pin_settings
 from scoop_gym.objects import ObjectSpec, resolve_objects
 from scoop_gym.parallel import check_backend, run_tasks
 from scoop_gym.perception import GRID_EXTENT, GRID_SIZE, voxelize
@@ -159,13 +157,7 @@ def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1,
             "catalog": {name: None if d is None else d.to_dict() for name, d in scoops},
             "objects": [o.name for o in objects], "scoops_arg": settings.scoops,
             "grid": {"size": GRID_SIZE, "extent": GRID_EXTENT}}
-    path = out / SETTINGS_FILE
-    if path.exists():
-        stored = json.loads(path.read_text(encoding="utf-8"))
-        if {k: stored.get(k) for k in meta} != meta:
-            raise ValueError(f"{out} holds a dataset collected with other settings; use another --out")
-    else:
-        atomic_write_json(path, meta)
+    pin_settings(out / SETTINGS_FILE, meta, "a dataset collected")
     entries = make_entries(objects, settings.entries_per_object, settings.seed)
     log = out / ENTRIES_FILE
     done = {row["key"] for row in read_entries(log)}
