@@ -20,5 +20,6 @@ def encode_action(velocity_w, sigma: float) -> np.ndarray:
 
 def decode_action(action) -> tuple[np.ndarray, float]:
     """Wrist velocity (m/s, {W}) and closure σ of a (clipped) action."""
-    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
-    return a[:3] * MAX_SPEED, float((a[3] + 1.0) / 2.0)
+    # Clipped one scalar at a time: numpy.clip's call overhead is most of a step's decoding time.
+    a = [min(max(x, -1.0), 1.0) for x in np.asarray(action, dtype=float).tolist()]
+    return np.array(a[:3]) * MAX_SPEED, (a[3] + 1.0) / 2.0

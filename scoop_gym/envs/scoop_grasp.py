@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -13,7 +14,7 @@ from gymnasium.utils import EzPickle
 from scoop_gym.control.action import ACTION_SIZE, decode_action
 from scoop_gym.control.phases import Phase
 from scoop_gym.control.pose_grasp import hand_points
-from scoop_gym.control.signals import STATE_SIZE, Signals
+from scoop_gym.control.signals import STATE_SIZE
 from scoop_gym.design import ORIGINAL_SCOOP, ScoopDesign, resolve_scoop
 from scoop_gym.hands import get_hand
 from scoop_gym.hands.robot import Robot
@@ -29,6 +30,7 @@ SETTLE_TIME = 0.2  # s for the object and the wrist to come to rest before the e
 WRIST_LEAD = 0.004  # m the wrist target may run ahead of the hand (anti-windup when blocked)
 OBS_MODES = ("state", "voxel")
 VOXEL_SHAPE = (1, GRID_SIZE, GRID_SIZE, GRID_SIZE)  # channel, x (into the wall), y, z (up)
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class ScoopGraspEnv(gym.Env, EzPickle):
@@ -231,16 +233,14 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             self.last_view = seen  # points, planes and grid frame, e.g. to augment the grid
             self._voxels = seen.grid.astype(np.float32)[None]
         self.robot = self._place_hand(self.layout)
+        self._bind_queries()
         # Let the object settle and the hand hang still.
         self.sim.step(int(round(SETTLE_TIME / self.sim.settings.time_step)))
         self._read_state()
-        pos, orn = self.sim.client.getBasePositionAndOrientation(self.sim.body("object"))
-        self.task.reset(self.layout.to_wall(np.asarray(pos)),
-                        np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2])
+        self.task.reset(self.layout.to_wall(np.asarray(self._object_pose[0])), self._object_up())
         self._steps = 0
         self._potential = 0.0
-        signals = self._signals(Phase.APPROACH)
-        return self._observation(signals.to_array()), self._info(None, {})
+        return self._observation(self._state_vector(Phase.APPROACH)), self._info(None, {})
 
     def step(self, action):
         if self.robot is None:
@@ -248,20 +248,20 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         action = np.asarray(action, dtype=float)
         if action.shape != (ACTION_SIZE,):
             raise ValueError(f"action must have shape ({ACTION_SIZE},), got {action.shape}")
-        if not np.all(np.isfinite(action)):
+        if not all(map(math.isfinite, action.tolist())):
             raise ValueError(f"action must be finite, got {action.tolist()}")
         velocity_w, sigma = decode_action(action)
         robot, layout = self.robot, self.layout
         # Integrate the wrist target in {W}; keep it within WRIST_LEAD of the hand (anti-windup).
-        hand_w = layout.to_wall(self._hand_position)  # read after the last physics step
+        hand_w = self._hand_w  # read after the last physics step
         target_w = layout.to_wall(robot.target) + velocity_w * self.control_dt
         lead = target_w - hand_w
-        norm = np.linalg.norm(lead)
+        norm = math.sqrt(lead.dot(lead))  # numpy.linalg.norm's own formula for a vector
         if norm > WRIST_LEAD:
             target_w = hand_w + lead * (WRIST_LEAD / norm)
         target_w[2] = max(target_w[2], 0.0)
         robot.set_closure(sigma)
-        robot.glide_wrist(layout.from_wall(target_w), self.sim.settings.substeps, self.sim.client.stepSimulation)
+        robot.glide_wrist(layout.from_wall(target_w), self.sim.settings.substeps, self._step_simulation)
         self._steps += 1
 
         evaluation = self._evaluate()
@@ -275,9 +275,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         failure = evaluation.failure_reason
         if truncated and not evaluation.is_success:
             failure = self.task.failure_reason()
-        obs = self._signals(evaluation.phase).to_array()
-        if not np.all(np.isfinite(obs)):
-            obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        obs = self._state_vector(evaluation.phase)
         return self._observation(obs), reward, terminated, truncated, self._info(failure, terms, evaluation)
 
     def render(self):
@@ -342,80 +340,100 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         hand_w = np.array([hand_x, obj_w[1], layout.object_height + START_CLEARANCE + lowest])
         return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
 
+    def _bind_queries(self) -> None:
+        """Bind the per-step PyBullet queries of this episode's bodies (BulletClient builds a new partial on every
+        attribute access)."""
+        bind = functools.partial(functools.partial, physicsClientId=self.sim.client._client)
+        obj = self.sim.body("object")
+        self._get_object_pose = bind(pybullet.getBasePositionAndOrientation, obj)
+        self._get_object_velocity = bind(pybullet.getBaseVelocity, obj)
+        self._get_object_contacts = bind(pybullet.getContactPoints, obj)
+        self._step_simulation = bind(pybullet.stepSimulation)
+
     def _read_state(self) -> None:
-        """Query the hand's and the object's contacts (and the hand's state) once per control step.
+        """Query the hand's and the object's contacts and states once per control step.
 
         Sets ``self._hand_contacts`` (raw PyBullet tuples, for the F/T reading),
-        ``self._contact_forces`` (summed normal forces per pair, N, for ``info``), and
-        ``self._hand_position`` / ``self._hand_velocity`` ({H} origin, m, and m/s, world).
+        ``self._contact_forces`` (summed normal forces per pair, N, for ``info``),
+        ``self._hand_position`` / ``self._hand_velocity`` ({H} origin, m, and m/s, world; ``self._hand_w``
+        the position in {W}), and ``self._object_pose`` (position, m, and orientation, xyzw, world).
         """
-        pb = self.sim.client
         bodies = self.sim.bodies
-        hand, obj, wall, table = bodies["hand"], bodies["object"], bodies["wall"], bodies["table"]
-        scoop_link = self.robot.body.scoop_link
-        hand_contacts = pb.getContactPoints(bodyA=hand)
-        forces = {"hand_wall": 0.0, "hand_object": 0.0, "object_table": 0.0, "object_wall": 0.0}
-        if scoop_link is not None:
-            forces["scoop_object"] = 0.0
+        obj, wall, table = bodies["object"], bodies["wall"], bodies["table"]
+        robot = self.robot
+        scoop_link = robot.body.scoop_link
+        hand_contacts = robot.contacts()
+        hand_wall = hand_object = scoop_object = object_table = object_wall = 0.0
+        touching_wall = touching_object = False
         for c in hand_contacts:
             if c[2] == wall:
-                forces["hand_wall"] += c[9]
+                touching_wall = True
+                hand_wall += c[9]
             elif c[2] == obj:
-                forces["hand_object"] += c[9]
+                touching_object = True
+                hand_object += c[9]
                 if c[3] == scoop_link:
-                    forces["scoop_object"] += c[9]
-        for c in pb.getContactPoints(bodyA=obj):
+                    scoop_object += c[9]
+        for c in self._get_object_contacts():
             if c[2] == table:
-                forces["object_table"] += c[9]
+                object_table += c[9]
             elif c[2] == wall:
-                forces["object_wall"] += c[9]
+                object_wall += c[9]
+        forces = {"hand_wall": hand_wall, "hand_object": hand_object, "object_table": object_table,
+                  "object_wall": object_wall}
+        if scoop_link is not None:
+            forces["scoop_object"] = scoop_object
         self._hand_contacts = hand_contacts
         self._contact_forces = forces
+        self._touching_wall = touching_wall
+        self._touching_object = touching_object
         # The hand's pose and velocity, read once for the task and the observation.
-        self._hand_position = self.robot.pose()[0]
-        self._hand_velocity = self.robot.velocity()
+        self._hand_position = robot.position()
+        self._hand_velocity = robot.velocity()
+        self._hand_w = self.layout.to_wall(self._hand_position)
+        self._object_pose = self._get_object_pose()
+
+    def _object_up(self) -> np.ndarray:
+        """The object's body z axis in the world (for its tilt)."""
+        m = pybullet.getMatrixFromQuaternion(self._object_pose[1])
+        return np.array([m[2], m[5], m[8]])
+
+    def _scoop_tip_w(self) -> np.ndarray | None:
+        """Centre of the scoop's free edge in {W}, m, or None without a scoop."""
+        tip = self.robot.scoop_tip()
+        return None if tip is None else self.layout.to_wall(tip)
 
     def _evaluate(self) -> Evaluation:
-        robot = self.robot
-        pb = self.sim.client
         self._read_state()
         hand_pos = self._hand_position
-        obj_id = self.sim.body("object")
-        pos, orn = pb.getBasePositionAndOrientation(obj_id)
-        com_w = self.layout.to_wall(np.asarray(pos))
-        up = np.asarray(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
-        tip = robot.scoop_tip()
-        speeds = [np.linalg.norm(pb.getBaseVelocity(obj_id)[0]), np.linalg.norm(self._hand_velocity)]
-        f = self._contact_forces
-        wall_id = self.sim.body("wall")
-        finite = bool(np.all(np.isfinite(com_w)) and np.all(np.isfinite(hand_pos)))
+        com_w = self.layout.to_wall(np.array(self._object_pose[0]))
+        hand = hand_pos.tolist()
+        speeds = (_speed(self._get_object_velocity()[0]), _speed(self._hand_velocity.tolist()))
+        finite = all(map(math.isfinite, com_w.tolist())) and all(map(math.isfinite, hand)) \
+            and all(map(math.isfinite, self._contact_forces.values()))
         return self.task.update(
-            hand_z=float(hand_pos[2]), closure_command=robot.sigma,
-            touching_wall=any(c[2] == wall_id for c in self._hand_contacts),
-            object_com_w=com_w, object_up=up,
-            hand_touches_object=any(c[2] == obj_id for c in self._hand_contacts),
-            scoop_tip_w=None if tip is None else self.layout.to_wall(tip), object_height=self.layout.object_height,
-            max_speed=float(max(speeds)), finite=finite and all(np.isfinite(v) for v in f.values()),
+            hand_z=hand[2], closure_command=self.robot.sigma, touching_wall=self._touching_wall,
+            object_com_w=com_w, object_up=self._object_up(), hand_touches_object=self._touching_object,
+            scoop_tip_w=self._scoop_tip_w, object_height=self.layout.object_height, max_speed=max(speeds),
+            finite=finite,
         )
 
-    def _signals(self, phase: Phase) -> Signals:
+    def _state_vector(self, phase: Phase) -> np.ndarray:
+        """This step's state observation (layout :data:`scoop_gym.control.signals.STATE_LAYOUT`), float32."""
         robot, layout = self.robot, self.layout
         R = layout.wall_rotation
-        wrench = robot.wrench(self._hand_contacts)
-        pos = self._hand_position
-        return Signals(
-            phase=phase,
-            force=R.T @ wrench[:3],
-            torque=R.T @ wrench[3:],
-            hand_position=layout.to_wall(pos),
-            hand_velocity=R.T @ self._hand_velocity,
-            closure_command=robot.sigma,
-            closure=robot.closure(),
-            hinge=robot.hinge_angle(),
-            object_size=np.array([layout.object_height, layout.object_depth]),
-            scoop_length=0.0 if self.scoop is None else self.scoop.length,
-            time=self._steps * self.control_dt,
-        )
+        wrench = robot.wrench(self._hand_contacts, self._hand_position)
+        closure, hinge = robot.closure_and_hinge()
+        onehot = [0.0] * len(Phase)
+        onehot[int(phase)] = 1.0
+        values = [*onehot, *(R.T @ wrench[:3]).tolist(), *(R.T @ wrench[3:]).tolist(), *self._hand_w.tolist(),
+                  *(R.T @ self._hand_velocity).tolist(), robot.sigma, closure, hinge, layout.object_height,
+                  layout.object_depth, 0.0 if self.scoop is None else self.scoop.length, self._steps * self.control_dt]
+        # A blow-up ends the episode ("unstable"); its last observation stays finite, also in float32.
+        if not (all(map(math.isfinite, values)) and max(map(abs, values)) <= _FLOAT32_MAX):
+            values = [v if math.isfinite(v) and abs(v) <= _FLOAT32_MAX else 0.0 for v in values]
+        # Computed in float64, rounded to float32 value by value (as astype does).
+        return np.array(values, dtype=np.float32)
 
     def _info(self, failure: str | None, terms: dict, evaluation: Evaluation | None = None) -> dict:
         phase = evaluation.phase if evaluation is not None else Phase.APPROACH
@@ -430,6 +448,12 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             "object_rise": evaluation.object_rise if evaluation is not None else 0.0,
             "reward_terms": terms,
         }
+
+
+def _speed(velocity) -> float:
+    """Magnitude of a velocity (m/s), for the blow-up test."""
+    x, y, z = velocity
+    return math.sqrt(x * x + y * y + z * z)
 
 
 def _finger_reach(spec) -> float:

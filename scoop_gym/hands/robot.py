@@ -52,9 +52,20 @@ class Robot:
                                               list(position), childFrameOrientation=list(orientation))
         pb.changeConstraint(self.constraint, list(position), list(orientation), maxForce=WRIST_MAX_FORCE,
                             erp=self._erp)
-        # Bound once: called every physics step (BulletClient builds a partial on each attribute access).
-        self._change_constraint = functools.partial(pybullet.changeConstraint, self.constraint,
-                                                    physicsClientId=pb._client)
+        # Queries bound once: they run every control step, and BulletClient builds a new partial on
+        # each attribute access (about a tenth of the env's own time per step, measured).
+        bind = functools.partial(functools.partial, physicsClientId=pb._client)
+        self._change_constraint = bind(pybullet.changeConstraint, self.constraint)
+        self._base_pose = bind(pybullet.getBasePositionAndOrientation, self.id)
+        self._base_velocity = bind(pybullet.getBaseVelocity, self.id)
+        self._contacts = bind(pybullet.getContactPoints, self.id)
+        active = ~self.body.passive
+        self._active_joints = [j for j, a in zip(self.body.finger_joints, active, strict=True) if a]
+        self._active_closed = self.body.closed_angles[active]
+        # One query reads the active finger joints and, last, the scoop hinge.
+        hinge = [] if self.body.scoop_joint is None else [self.body.scoop_joint]
+        self._joint_states = bind(pybullet.getJointStates, self.id, self._active_joints + hinge)
+        self._n_active = len(self._active_joints)
         self.sigma = 0.0
 
     # -- commands --------------------------------------------------------------------------------
@@ -67,63 +78,83 @@ class Robot:
         """Move the wrist target to ``end`` in ``substeps`` equal increments, calling ``step()``
         (one physics step) after each: a target that jumps once per control step would make the
         hand accelerate in pulses that the F/T sensor reads as contacts."""
-        start = self.target
-        delta = np.asarray(end, dtype=float) - start
+        # Scalar arithmetic: the same IEEE operations as the vector form start + delta * (k / n), less call overhead.
+        start = self.target.tolist()
+        delta = [e - s for e, s in zip(np.asarray(end, dtype=float).tolist(), start, strict=True)]
         change, orn, erp = self._change_constraint, self.orientation, self._erp
         for k in range(1, substeps + 1):
-            target = start + delta * (k / substeps)
-            change(target.tolist(), orn, maxForce=WRIST_MAX_FORCE, erp=erp)
+            f = k / substeps
+            target = [s + d * f for s, d in zip(start, delta, strict=True)]
+            change(target, orn, maxForce=WRIST_MAX_FORCE, erp=erp)
             step()
-        self.target = target
+        self.target = np.array(target)
 
     def set_closure(self, sigma: float) -> None:
         """Drive the fingers toward closure ``sigma`` ∈ [0, 1]."""
-        sigma = float(np.clip(sigma, 0.0, 1.0))
+        sigma = min(max(float(sigma), 0.0), 1.0)
         if sigma != self.sigma:
             self.sigma = sigma
             set_closure(self.sim.client, self.body, self.spec, sigma)
 
     # -- readings -------------------------------------------------------------------------------
-    def wrench(self, contacts=None) -> np.ndarray:
+    def wrench(self, contacts=None, origin=None) -> np.ndarray:
         """External wrench on the hand: force (N) and torque about {H}'s origin (N·m), world axes.
 
         Args:
             contacts: this step's ``getContactPoints(bodyA=hand)``, if already queried.
+            origin: this step's {H} origin (m, world), if already queried.
         """
-        pb = self.sim.client
         if contacts is None:
-            contacts = pb.getContactPoints(bodyA=self.id)
+            contacts = self._contacts()
         if not contacts:
             return np.zeros(6)
-        origin = np.asarray(pb.getBasePositionAndOrientation(self.id)[0])
+        if origin is None:
+            origin = self._base_pose()[0]
         # Normal on B points from B to A and pushes the hand away; PyBullet reports the
         # friction directions so that they act on A as given (checked by sliding on the table).
         c = np.array([(*p[5], *p[7], p[9], *p[11], p[10], *p[13], p[12]) for p in contacts])
         forces = c[:, 3:6] * c[:, 6:7] + c[:, 7:10] * c[:, 10:11] + c[:, 11:14] * c[:, 14:15]
-        torques = np.cross(c[:, 0:3] - origin, forces)
+        r = c[:, 0:3] - np.asarray(origin)
+        # r × F row by row, as numpy.cross computes it (same operations, without its axis handling).
+        torques = np.empty_like(forces)
+        torques[:, 0] = r[:, 1] * forces[:, 2] - r[:, 2] * forces[:, 1]
+        torques[:, 1] = r[:, 2] * forces[:, 0] - r[:, 0] * forces[:, 2]
+        torques[:, 2] = r[:, 0] * forces[:, 1] - r[:, 1] * forces[:, 0]
         return np.concatenate([forces.sum(axis=0), torques.sum(axis=0)])
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """{H} origin (m) and orientation (xyzw) in the world."""
-        pos, orn = self.sim.client.getBasePositionAndOrientation(self.id)
+        pos, orn = self._base_pose()
         return np.asarray(pos), np.asarray(orn)
+
+    def position(self) -> np.ndarray:
+        """{H} origin, m (world)."""
+        return np.array(self._base_pose()[0])
 
     def velocity(self) -> np.ndarray:
         """Linear velocity of {H}, m/s (world)."""
-        return np.asarray(self.sim.client.getBaseVelocity(self.id)[0])
+        return np.array(self._base_velocity()[0])
+
+    def contacts(self) -> tuple:
+        """This step's contact points of the hand (``getContactPoints(bodyA=hand)`` tuples)."""
+        return self._contacts()
+
+    def closure_and_hinge(self) -> tuple[float, float]:
+        """:meth:`closure` and :meth:`hinge_angle` from one joint query."""
+        states = self._joint_states()
+        n = self._n_active
+        ratios = np.array([s[0] for s in states[:n]]) / self._active_closed
+        # numpy.mean's own sum and division, without its wrapper.
+        closure = float(np.add.reduce(ratios) / n)
+        return closure, (float(states[n][0]) if len(states) > n else 0.0)
 
     def closure(self) -> float:
         """Measured closure: mean over active joints of angle / closed angle, ≈ σ when free."""
-        b = self.body
-        active = ~b.passive
-        q = np.array([s[0] for s in self.sim.client.getJointStates(b.body, b.finger_joints)])
-        return float(np.mean(q[active] / b.closed_angles[active]))
+        return self.closure_and_hinge()[0]
 
     def hinge_angle(self) -> float:
         """Scoop hinge deflection, rad (≤ 0: the plate yields toward the fingers); 0 without a scoop."""
-        if self.body.scoop_joint is None:
-            return 0.0
-        return float(self.sim.client.getJointState(self.body.body, self.body.scoop_joint)[0])
+        return self.closure_and_hinge()[1]
 
     def scoop_tip(self) -> np.ndarray | None:
         """World position of the centre of the scoop's free edge (m), or None without a scoop."""

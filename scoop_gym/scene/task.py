@@ -9,6 +9,8 @@ hand touches it, and this lasts ``hold_time``.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,22 +91,23 @@ class ScoopTask:
     def __init__(self, criteria: SuccessCriteria, control_dt: float):
         self.criteria = criteria
         self.dt = control_dt
-        self.state = TaskState()
-        self.start_com = np.zeros(3)
-        self.start_up = np.array([0.0, 0.0, 1.0])
+        self.reset(np.zeros(3), np.array([0.0, 0.0, 1.0]))
 
     def reset(self, object_com_w: np.ndarray, object_up: np.ndarray) -> None:
         """Start an episode; positions in {W}, m."""
         self.state = TaskState()
         self.start_com = np.asarray(object_com_w, dtype=float)
         self.start_up = np.asarray(object_up, dtype=float)
+        self._start_com = self.start_com.tolist()
+        self._start_up = self.start_up.tolist()
 
     def _flag(self, reason: str) -> None:
         if reason not in self.state.flags:
             self.state.flags.append(reason)
 
     def update(self, *, hand_z: float, closure_command: float, touching_wall: bool, object_com_w: np.ndarray,
-               object_up: np.ndarray, hand_touches_object: bool, scoop_tip_w: np.ndarray | None,
+               object_up: np.ndarray, hand_touches_object: bool,
+               scoop_tip_w: Callable[[], np.ndarray | None],
                object_height: float, max_speed: float, finite: bool) -> Evaluation:
         """Advance the monitor by one control step.
 
@@ -115,7 +118,8 @@ class ScoopTask:
             object_com_w: object centre of mass in {W}, m.
             object_up: object's body z axis in the world (for tilt).
             hand_touches_object: any hand–object contact.
-            scoop_tip_w: centre of the scoop's free edge in {W}, m, or None.
+            scoop_tip_w: returns the centre of the scoop's free edge in {W}, m, or None without a scoop;
+                called only at the close, the one step that needs it (a link query saved on the others).
             object_height: object height, m.
             max_speed: largest linear speed of any dynamic body, m/s.
             finite: every reading is finite.
@@ -130,19 +134,25 @@ class ScoopTask:
             st.close_height = hand_z
             if not st.touched_wall and c.require_wall_contact:
                 self._flag("no_wall_contact")
-            if scoop_tip_w is not None:
+            tip = scoop_tip_w()
+            if tip is not None:
                 # The plate must be beside the object (between it and the wall), not on top of it.
-                if scoop_tip_w[2] > max_tip_height(object_height) or scoop_tip_w[0] < self.start_com[0]:
+                if tip[2] > max_tip_height(object_height) or tip[0] < self.start_com[0]:
                     self._flag("scoop_did_not_fit")
         if st.phase == Phase.CLOSE and st.close_height is not None and hand_z > st.close_height + 0.01:
             st.phase = Phase.LIFT
 
-        rise = float(object_com_w[2] - self.start_com[2])
-        carry = float(self.start_com[0] - object_com_w[0])
+        # Scalar maths: this runs every control step, and numpy's call overhead on 3-vectors is most of its cost.
+        x, y, z = object_com_w.tolist()
+        x0, y0, z0 = self._start_com
+        rise = z - z0
+        carry = x0 - x
         st.max_rise = max(st.max_rise, rise)
         if st.phase < Phase.CLOSE:
-            moved = np.linalg.norm(object_com_w[:2] - self.start_com[:2])
-            tilt = float(np.arccos(np.clip(np.dot(object_up, self.start_up), -1.0, 1.0)))
+            moved = math.hypot(x - x0, y - y0)
+            ux, uy, uz = object_up.tolist()
+            sx, sy, sz = self._start_up
+            tilt = math.acos(min(max(ux * sx + uy * sy + uz * sz, -1.0), 1.0))
             if moved > c.knock_distance or tilt > c.knock_tilt:
                 self._flag("hit_object")
 
