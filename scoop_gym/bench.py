@@ -4,8 +4,11 @@
 
 a. scripted trials per second per core for each hand (SSG with ``OS``, SoftHand with ``2B``,
    object ``cracker_box``), one process;
-b. env step overhead: the same scene stepped through ``env.step`` (hand holding still) against a
-   raw ``stepSimulation()`` loop of the same number of physics steps, as a ratio;
+b. env step overhead, as a ratio, two ways: the same scene stepped through ``env.step`` with the
+   hand holding still against a raw ``stepSimulation()`` loop of as many physics steps (no
+   contacts: the cheapest physics, so the largest share of Python); and one scripted grasp
+   through ``env.step`` against a raw replay of the same wrist and finger commands (contacts, the
+   physics of a real trial);
 c. pool scaling: the same trial list through ``run_specs`` on 2 workers against 1 worker, as a
    speed-up ratio (pool start-up included, as a user pays it).
 
@@ -136,6 +139,79 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int) 
             "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
 
 
+def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0) -> dict:
+    """(b) during a grasp: ``env.step`` through one scripted trial against a raw replay of the same motion.
+
+    The trial is recorded once (the wrist target and closure the env sends each control step).
+    The replay rebuilds the same scene and sends only those commands, then steps: the
+    ``changeConstraint`` calls that move the wrist and ``stepSimulation``, nothing read back.
+    Both runs must end in the same object pose (the replay is the same physics); the controller
+    is not timed in either.
+    """
+    import numpy as np
+
+    from scoop_gym.control.scripted import ScoopGraspController
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT)
+    try:
+        obs, _ = env.reset(seed=seed)
+        controller = ScoopGraspController(env.control_dt)
+        actions, commands = [], []
+        robot = env.robot
+        glide = robot.glide_wrist
+
+        def recording_glide(end, substeps, step):
+            commands.append((robot.sigma, end))
+            glide(end, substeps, step)
+
+        robot.glide_wrist = recording_glide
+        while True:
+            actions.append(controller(obs))
+            obs, _, terminated, truncated, info = env.step(actions[-1])
+            if terminated or truncated:
+                break
+        substeps = env.sim.settings.substeps
+
+        def stepped():
+            env.reset(seed=seed)
+            t0 = time.perf_counter()
+            for action in actions:
+                env.step(action)
+            elapsed = time.perf_counter() - t0
+            return elapsed, env.sim.get_base_pose("object")
+
+        def replay():
+            env.reset(seed=seed)
+            robot, step = env.robot, env.sim.client.stepSimulation
+            t0 = time.perf_counter()
+            for sigma, end in commands:
+                robot.set_closure(sigma)
+                robot.glide_wrist(end, substeps, step)
+            elapsed = time.perf_counter() - t0
+            return elapsed, env.sim.get_base_pose("object")
+
+        stepped()  # warm-up
+        env_runs = [stepped() for _ in range(repeats)]
+        raw_runs = [replay() for _ in range(repeats)]
+    finally:
+        env.close()
+    same = all(np.array_equal(a[1][0], b[1][0]) and np.array_equal(a[1][1], b[1][1])
+               for a, b in zip(env_runs, raw_runs, strict=True))
+    if not same:
+        raise RuntimeError("the raw replay did not reproduce the env's trial: the overhead figure would compare "
+                           "different physics")
+    t_env = statistics.median(t for t, _ in env_runs)
+    t_raw = statistics.median(t for t, _ in raw_runs)
+    physics_steps = len(commands) * substeps
+    return {"hand": hand, "scoop": scoop, "object": BENCH_OBJECT, "seed": seed, "control_steps": len(commands),
+            "physics_steps": physics_steps, "success": bool(info["is_success"]), "repeats": repeats,
+            "env_seconds": t_env, "raw_seconds": t_raw,
+            "env_us_per_physics_step": 1e6 * t_env / physics_steps,
+            "raw_us_per_physics_step": 1e6 * t_raw / physics_steps,
+            "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
+
+
 def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2) -> dict:
     """(c) The same trial list on ``workers`` processes vs one."""
     from scoop_gym.trials import run_specs
@@ -160,11 +236,13 @@ def format_report(result: dict) -> str:
         lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['trials_per_s_per_core']:6.2f} trials/s/core "
                      f"({r['ms_per_trial']:.0f} ms/trial, {r['control_steps_per_trial']:.0f} control steps, "
                      f"{r['successes']}/{r['trials']} successes)")
-    lines.append("(b) env.step vs raw stepSimulation, hand holding still:")
-    for r in result["env_overhead"]:
-        lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['env_us_per_physics_step']:6.1f} vs "
-                     f"{r['raw_us_per_physics_step']:6.1f} us/physics step -> overhead ratio "
-                     f"{r['overhead_ratio']:.3f} ({r['overhead_percent']:+.1f}%)")
+    for title, key in (("hand holding still", "env_overhead"), ("one scripted grasp, raw replay of its commands",
+                                                                  "grasp_overhead")):
+        lines.append(f"(b) env.step vs raw stepping, {title}:")
+        for r in result.get(key, []):
+            lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['env_us_per_physics_step']:6.1f} vs "
+                         f"{r['raw_us_per_physics_step']:6.1f} us/physics step -> overhead ratio "
+                         f"{r['overhead_ratio']:.3f} ({r['overhead_percent']:+.1f}%)")
     p = result["pool"]
     if p is None:
         lines.append("(c) pool scaling: skipped (one core)")
@@ -181,18 +259,19 @@ def run(quick: bool = False) -> dict:
         quick: fewer trials and repeats (about a minute on 2 cores instead of several).
 
     Returns:
-        ``{"machine", "quick", "trials": [(a) per hand], "env_overhead": [(b) per hand],
-        "pool": (c) or None}``.
+        ``{"machine", "quick", "trials": [(a) per hand], "env_overhead": [(b), hand still, per hand],
+        "grasp_overhead": [(b), one grasp, per hand], "pool": (c) or None}``.
     """
     trials, repeats = (6, 3) if quick else (20, 5)
     control_steps = 80 if quick else 160
     pool_trials = 8 if quick else 24
     result: dict = {"machine": machine_info(), "quick": bool(quick), "trials": [], "env_overhead": [],
-                    "pool": None}
+                    "grasp_overhead": [], "pool": None}
     for hand, scoop in BENCH_SCOOPS.items():
         result["trials"].append(bench_trials(hand, scoop, trials, repeats))
     for hand, scoop in BENCH_SCOOPS.items():
         result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats))
+        result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, repeats))
     if result["machine"]["cores"] >= 2:
         result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats)
     print(format_report(result))

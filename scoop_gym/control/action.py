@@ -14,8 +14,9 @@ MAX_SPEED = 0.2  # m/s, wrist speed at |a| = 1 (a cautious arm speed near a wall
 
 def encode_action(velocity_w, sigma: float) -> np.ndarray:
     """Action for wrist velocity ``velocity_w`` (m/s, {W}) and closure ``sigma`` ∈ [0, 1]."""
-    v = np.clip(np.asarray(velocity_w, dtype=float) / MAX_SPEED, -1.0, 1.0)
-    return np.concatenate([v, [2.0 * float(np.clip(sigma, 0.0, 1.0)) - 1.0]]).astype(np.float32)
+    # Scalar clipping (numpy's call overhead on 4 values is most of a controller step); same values as np.clip.
+    v = [min(max(x / MAX_SPEED, -1.0), 1.0) for x in np.asarray(velocity_w, dtype=float).tolist()]
+    return np.array([*v, 2.0 * min(max(float(sigma), 0.0), 1.0) - 1.0], dtype=np.float32)
 
 
 def decode_action(action) -> tuple[np.ndarray, float]:

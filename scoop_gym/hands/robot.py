@@ -110,17 +110,32 @@ class Robot:
             return np.zeros(6)
         if origin is None:
             origin = self._base_pose()[0]
+        else:
+            origin = np.asarray(origin).tolist()
         # Normal on B points from B to A and pushes the hand away; PyBullet reports the
         # friction directions so that they act on A as given (checked by sliding on the table).
-        c = np.array([(*p[5], *p[7], p[9], *p[11], p[10], *p[13], p[12]) for p in contacts])
-        forces = c[:, 3:6] * c[:, 6:7] + c[:, 7:10] * c[:, 10:11] + c[:, 11:14] * c[:, 14:15]
-        r = c[:, 0:3] - np.asarray(origin)
-        # r × F row by row, as numpy.cross computes it (same operations, without its axis handling).
-        torques = np.empty_like(forces)
-        torques[:, 0] = r[:, 1] * forces[:, 2] - r[:, 2] * forces[:, 1]
-        torques[:, 1] = r[:, 2] * forces[:, 0] - r[:, 0] * forces[:, 2]
-        torques[:, 2] = r[:, 0] * forces[:, 1] - r[:, 1] * forces[:, 0]
-        return np.concatenate([forces.sum(axis=0), torques.sum(axis=0)])
+        # Scalar arithmetic, contact by contact: the operations (and the row-by-row sums) numpy
+        # did on the stacked contacts, at a third of the cost for the usual 5-20 contacts.
+        ox, oy, oz = origin
+        sums = None
+        for p in contacts:
+            (px, py, pz), (nx, ny, nz), fn = p[5], p[7], p[9]
+            (ax, ay, az), fa, (bx, by, bz), fb = p[11], p[10], p[13], p[12]
+            fx = nx * fn + ax * fa + bx * fb
+            fy = ny * fn + ay * fa + by * fb
+            fz = nz * fn + az * fa + bz * fb
+            rx, ry, rz = px - ox, py - oy, pz - oz
+            tx, ty, tz = ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
+            if sums is None:  # numpy's sum starts from the first row, too (the sign of a zero survives)
+                sums = [fx, fy, fz, tx, ty, tz]
+            else:
+                sums[0] += fx
+                sums[1] += fy
+                sums[2] += fz
+                sums[3] += tx
+                sums[4] += ty
+                sums[5] += tz
+        return np.array(sums)
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """{H} origin (m) and orientation (xyzw) in the world."""

@@ -1,0 +1,27 @@
+"""The benchmark harness measures what it says (figures themselves go in the docs, never in asserts)."""
+
+from __future__ import annotations
+
+from scoop_gym import bench
+
+
+def test_grasp_overhead_compares_the_same_physics():
+    # The raw replay must end where the env's trial ended (bench_grasp_overhead raises otherwise): reading the
+    # state each control step does not change the physics, so the ratio compares like with like.
+    r = bench.bench_grasp_overhead("ssg", "OS", repeats=1)
+    assert r["control_steps"] > 50 and r["physics_steps"] == r["control_steps"] * 6
+    assert r["env_seconds"] > 0 and r["raw_seconds"] > 0
+    assert r["overhead_ratio"] == r["env_seconds"] / r["raw_seconds"]
+
+
+def test_report_lists_both_overhead_measures():
+    row = {"hand": "ssg", "scoop": "OS", "env_us_per_physics_step": 200.0, "raw_us_per_physics_step": 160.0,
+           "overhead_ratio": 1.25, "overhead_percent": 25.0}
+    trial = {"hand": "ssg", "scoop": "OS", "trials_per_s_per_core": 3.0, "ms_per_trial": 333.0,
+             "control_steps_per_trial": 140.0, "successes": 2, "trials": 2}
+    result = {"machine": {"cpu": "cpu", "cores": 2, "python": "3", "pybullet": "3", "load_average": [0.1]},
+              "quick": True, "trials": [trial], "env_overhead": [row],
+              "grasp_overhead": [dict(row, overhead_percent=9.0)], "pool": None}
+    text = bench.format_report(result)
+    assert "hand holding still" in text and "one scripted grasp" in text
+    assert "+25.0%" in text and "+9.0%" in text
