@@ -10,7 +10,8 @@ b. env step overhead, as a ratio, two ways: the same scene stepped through ``env
    through ``env.step`` against a raw replay of the same wrist and finger commands (contacts, the
    physics of a real trial);
 c. pool scaling: the same trial list through ``run_specs`` on 2 workers against 1 worker, as a
-   speed-up ratio (pool start-up included, as a user pays it).
+   speed-up ratio (pool start-up included, as a user pays it), beside the machine's own scaling
+   of a CPU-bound loop on 2 processes.
 
 ``scoop-gym bench [--quick] [--out FILE.json]`` and ``scripts/bench.py`` call it.
 """
@@ -225,6 +226,30 @@ def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2) ->
             "serial_all_seconds": times1, "pool_all_seconds": timesn}
 
 
+def _busy_loop(n: int) -> int:
+    """Pure-Python CPU work with no memory traffic (the machine's own scaling reference)."""
+    total = 0
+    for i in range(n):
+        total += i
+    return total
+
+
+def bench_machine_scaling(workers: int = 2, n: int = 10_000_000, repeats: int = 3) -> dict:
+    """(c) reference: the same CPU-bound loop ``workers`` times in one process vs on ``workers`` processes.
+
+    On a virtual machine the cores may be SMT siblings or shared with neighbours: this is the most
+    any pool can scale there, to read the trial pool's speed-up against.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    t1, times1 = _median_time(lambda: [_busy_loop(n) for _ in range(workers)], repeats)
+    with ProcessPoolExecutor(workers) as pool:
+        list(pool.map(_busy_loop, [1000] * workers))  # start the workers outside the timing
+        tn, timesn = _median_time(lambda: list(pool.map(_busy_loop, [n] * workers)), repeats)
+    return {"workers": workers, "serial_seconds": t1, "pool_seconds": tn, "speedup": t1 / tn,
+            "serial_all_seconds": times1, "pool_all_seconds": timesn}
+
+
 def format_report(result: dict) -> str:
     """Human-readable lines of a ``run`` result."""
     m = result["machine"]
@@ -249,6 +274,10 @@ def format_report(result: dict) -> str:
     else:
         lines.append(f"(c) {p['trials']} {p['hand']} trials: 1 worker {p['serial_seconds']:.2f} s, "
                      f"{p['workers']} workers {p['pool_seconds']:.2f} s -> speed-up {p['speedup']:.2f}x")
+        m = result.get("machine_scaling")
+        if m is not None:
+            lines.append(f"    machine reference, a CPU-bound loop on {m['workers']} processes: speed-up "
+                         f"{m['speedup']:.2f}x (the most a pool gets here)")
     return "\n".join(lines)
 
 
@@ -260,7 +289,8 @@ def run(quick: bool = False) -> dict:
 
     Returns:
         ``{"machine", "quick", "trials": [(a) per hand], "env_overhead": [(b), hand still, per hand],
-        "grasp_overhead": [(b), one grasp, per hand], "pool": (c) or None}``.
+        "grasp_overhead": [(b), one grasp, per hand], "pool": (c) or None, "machine_scaling": (c)'s reference,
+        when there are 2 cores}``.
     """
     trials, repeats = (6, 3) if quick else (20, 5)
     control_steps = 80 if quick else 160
@@ -274,5 +304,6 @@ def run(quick: bool = False) -> dict:
         result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, repeats))
     if result["machine"]["cores"] >= 2:
         result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats)
+        result["machine_scaling"] = bench_machine_scaling()
     print(format_report(result))
     return result
