@@ -5,18 +5,23 @@ a caller that stores results by index (or appends them to a resumable log) gets 
 results from every backend. Tasks go out in chunks of ``chunk`` items to amortize the
 per-task overhead; a chunk's results come back together, once, when the whole chunk is done.
 
-With Ray (the ``ray`` extra) each chunk is a Ray task that needs one CPU and is retried up
-to ``retries`` times when its worker process dies (an exception raised by ``fn`` is not
-retried: it is passed on). A retried chunk is run again from its first item, and only the
-attempt that finishes returns results, so a dead worker loses no result and repeats none.
+A worker process that dies (killed, out of memory, a crash in PyBullet) costs a retry, not
+the run, on both backends: up to ``retries`` times, the chunks that had not come back are
+run again. With Ray (the ``ray`` extra) each chunk is a Ray task that needs one CPU and Ray
+retries it; the local pool, which breaks as a whole when one of its processes dies, is
+replaced by a fresh one that gets every chunk not yet returned. An exception raised by ``fn``
+is not retried: it is passed on. A retried chunk is run again from its first item, and only
+the attempt that finishes returns results, so a dead worker loses no result and repeats none.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import sys
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 BACKENDS = ("process", "ray")
@@ -52,7 +57,8 @@ def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int = 1, 
             ``"ray://host:10001"``); None starts a local Ray instance with ``workers`` CPUs and
             shuts it down afterwards. A Ray already initialized in this process is used as it is.
         chunk: tasks per pool or Ray task.
-        retries: Ray only: how many times a chunk whose worker died is run again.
+        retries: how many times the chunks of a worker that died are run again (then
+            ``BrokenProcessPool``, or Ray's ``WorkerCrashedError``, is raised).
 
     Raises:
         ValueError: an unknown backend, ``workers`` or ``chunk`` below 1, or Ray not installed.
@@ -73,7 +79,7 @@ def run_tasks(fn: Callable[[Any], Any], tasks: Sequence[Any], workers: int = 1, 
         for i, task in enumerate(tasks):
             yield i, fn(task)
     else:
-        yield from _pool_tasks(fn, tasks, workers, chunk)
+        yield from _pool_tasks(fn, tasks, workers, chunk, retries)
 
 
 def _pool_context():
@@ -88,15 +94,31 @@ def _pool_context():
     return None
 
 
-def _pool_tasks(fn, tasks, workers: int, chunk: int) -> Iterator[tuple[int, Any]]:
+def _pool_tasks(fn, tasks, workers: int, chunk: int, retries: int) -> Iterator[tuple[int, Any]]:
+    remaining = dict(_chunks(tasks, chunk))  # first index -> items, until the chunk's results are out
+    for attempt in range(retries + 1):
+        try:
+            yield from _pool_pass(fn, remaining, workers)
+            return
+        except BrokenProcessPool:
+            if attempt == retries:
+                raise
+            warnings.warn(f"a pool worker died; running the {len(remaining)} chunk(s) it left in a new pool "
+                          f"(retry {attempt + 1} of {retries})", RuntimeWarning, stacklevel=2)
+
+
+def _pool_pass(fn, remaining: dict[int, list[Any]], workers: int) -> Iterator[tuple[int, Any]]:
+    """One process pool over the chunks in ``remaining``; each chunk leaves it once its results are yielded."""
     with ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context()) as pool:
-        pending = {pool.submit(_run_chunk, fn, items): start for start, items in _chunks(tasks, chunk)}
+        pending = {pool.submit(_run_chunk, fn, items): start for start, items in remaining.items()}
         try:
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     start = pending.pop(future)
-                    for offset, result in enumerate(future.result()):
+                    results = future.result()  # BrokenProcessPool when a worker died
+                    del remaining[start]
+                    for offset, result in enumerate(results):
                         yield start + offset, result
         finally:
             for future in pending:

@@ -167,8 +167,8 @@ def run_specs(specs: Sequence[TrialSpec], workers: int | None = None, progress: 
         desc: the progress bar's label.
         on_result: ``on_result(spec, outcome)`` is called once per trial, as its outcome comes
             back (in the order trials finish, which is ``specs`` order when run serially).
-        backend: ``"process"`` (a local process pool) or ``"ray"`` (one Ray task per trial,
-            retried if its worker dies; the outcomes are the same).
+        backend: ``"process"`` (a local process pool) or ``"ray"`` (one Ray task per trial); the
+            outcomes are the same, and on both the trials of a worker that dies are run again.
         address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
             None starts a local Ray instance with ``workers`` CPUs (or uses the one this process
             has initialized).
@@ -222,7 +222,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
             trials already in the file are not run again, so a killed run resumes where it
             stopped without losing or repeating a trial.
         object_yaw: the object's world yaw, rad (None: it faces the wall); see ``ScoopGraspEnv``.
-        backend: ``"process"`` or ``"ray"`` (Ray tasks, retried if a worker dies; same outcomes).
+        backend: ``"process"`` or ``"ray"`` (same outcomes; a dead worker's trials are run again).
         address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
             None starts a local Ray instance with ``workers`` CPUs.
 
@@ -261,8 +261,8 @@ def run_logged(specs: Sequence[TrialSpec], log: str | os.PathLike, workers: int 
     """``run_specs`` with a resumable JSONL log: trials already in ``log`` are not run again.
 
     Each finished trial is appended (flushed and fsynced) as it ends, so a killed run resumes
-    where it stopped without losing or repeating a trial; a Ray task retried after its worker
-    died is logged once, when the retry returns. Returns outcomes in ``specs`` order.
+    where it stopped without losing or repeating a trial; trials retried after their worker
+    died (either backend) are logged once, when the retry returns. Returns outcomes in ``specs`` order.
     """
     done = read_log(log)
     todo = [s for s in specs if s.key() not in done]

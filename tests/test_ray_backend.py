@@ -7,18 +7,15 @@ under test use it as they find it and leave it running.
 from __future__ import annotations
 
 import json
-import os
-import signal
 import sys
-from collections.abc import Callable
-from dataclasses import dataclass
-from pathlib import Path
 
 import pytest
 import scoop_gym.agents.selector.collect as collect_module
+import worker_death
 from scoop_gym.agents.design.runner import DesignSettings, run_design
 from scoop_gym.agents.selector.collect import CollectSettings, collect
 from scoop_gym.agents.selector.data import ENTRIES_FILE, read_entries
+from worker_death import DieOnce, was_killed
 
 import scoop_gym.trials as trials
 from scoop_gym.objects import resolve_objects
@@ -32,44 +29,14 @@ ARGS = {"hand": "ssg", "scoops": "OS,1A", "objects": "tea_box", "trials": 2, "se
 
 @pytest.fixture(scope="module")
 def local_ray():
-    # Ray's workers cannot import this test module: send its helpers (DieOnce) by value.
-    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    # Ray's workers cannot import the test modules: send their helpers (DieOnce) by value.
+    for module in (sys.modules[__name__], worker_death):
+        ray.cloudpickle.register_pickle_by_value(module)
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield
     ray.shutdown()
-    ray.cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
-
-
-@dataclass(frozen=True)
-class DieOnce:
-    """``fn``, except that its first call, in whichever process, kills that process (SIGKILL).
-
-    ``marker`` is created atomically by that first call and holds the killed process's id.
-    """
-
-    fn: Callable
-    marker: Path
-
-    def __call__(self, task):
-        try:
-            fd = os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
-            return self.fn(task)
-        os.write(fd, str(os.getpid()).encode())
-        os.close(fd)
-        os.kill(os.getpid(), signal.SIGKILL)
-
-
-def _was_killed(marker: Path) -> bool:
-    """Whether the process named in ``marker`` is gone (not this one)."""
-    pid = int(marker.read_text())
-    if pid == os.getpid():
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return False
+    for module in (sys.modules[__name__], worker_death):
+        ray.cloudpickle.unregister_pickle_by_value(module)
 
 
 def test_evaluate_on_ray_gives_the_process_pool_outcomes(local_ray):
@@ -88,7 +55,7 @@ def test_a_dead_worker_is_retried_and_its_trials_logged_once(local_ray, tmp_path
     monkeypatch.setattr(trials, "run_one", DieOnce(trials.run_one, marker))
     log = tmp_path / "trials.jsonl"
     outcomes = run_logged(specs, log, workers=2, backend="ray")
-    assert _was_killed(marker)  # one worker died, its task ran again elsewhere
+    assert was_killed(marker)  # one worker died, its task ran again elsewhere
     assert outcomes == expected
     lines = log.read_text().splitlines()
     assert len(lines) == len(specs)  # every trial logged once: none lost, none twice
@@ -104,7 +71,7 @@ def test_collect_on_ray_gives_the_process_pool_entries_even_when_a_worker_dies(l
     marker = tmp_path / "killed"
     monkeypatch.setattr(collect_module, "_task", DieOnce(collect_module._task, marker))
     assert collect(settings, tmp_path / "ray", workers=2, backend="ray") == 2
-    assert _was_killed(marker)
+    assert was_killed(marker)
     lines = (tmp_path / "ray" / ENTRIES_FILE).read_text().splitlines()
     assert len(lines) == 2  # the retried entry is written once
 
@@ -117,7 +84,7 @@ def test_collect_on_ray_gives_the_process_pool_entries_even_when_a_worker_dies(l
 def test_a_dead_worker_loses_and_repeats_no_result_of_a_chunk(local_ray, tmp_path):
     results = list(run_tasks(DieOnce(abs, tmp_path / "killed"), [-i for i in range(10)], workers=2, backend="ray",
                              chunk=3))
-    assert _was_killed(tmp_path / "killed")
+    assert was_killed(tmp_path / "killed")
     assert sorted(results) == [(i, i) for i in range(10)]
 
 

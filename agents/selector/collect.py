@@ -9,8 +9,8 @@ trial 0 is the very scene of the grid, the others redraw the env's small randomi
 scenes. Augmented copies re-voxelize the scene's points turned by up to ±5° about the vertical
 and shifted by up to ±1 cm along the wall (labels shared), as the source augmented its clouds.
 
-Entries are measured in a process pool or as Ray tasks (:mod:`scoop_gym.parallel`; a task
-whose worker dies is retried and its entry written once) and appended to ``OUT/entries.jsonl``
+Entries are measured in a process pool or as Ray tasks (:mod:`scoop_gym.parallel`; an entry
+whose worker dies is measured again and written once) and appended to ``OUT/entries.jsonl``
 as they finish; re-running the same command resumes (``OUT/dataset.json`` keeps the settings
 and a resume with other settings is refused). Format: :mod:`scoop_gym.agents.selector.data`.
 """
