@@ -2,17 +2,21 @@
 
 ``solver_agreement`` answers "are outcomes a property of the design or of the integrator?":
 the same varied trial list at the chosen settings and at a 4× finer reference (time step / 4,
-solver iterations × 4, same control rate), compared trial by trial.
+the same solver iterations per step, the same control rate), compared trial by trial.
 ``reset_memory`` answers "do long runs leak?": resident memory over thousands of resets that
 swap scoops and objects.
 
 ``scoop-gym validate`` runs both and prints the figures quoted in docs/results.md.
+``rollout_fingerprints`` answers "did a refactor change the physics?": a hash of every
+observation, reward and ``info`` of scripted episodes (``scripts/rollout_fingerprint.py``).
 """
 
 from __future__ import annotations
 
 import gc
+import hashlib
 import itertools
+import json
 import time
 
 import numpy as np
@@ -32,7 +36,7 @@ def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, tr
 
     Args:
         settings: the settings under test (default: the env's).
-        factor: refinement of the reference (time step / factor, iterations × factor).
+        factor: refinement of the reference (time step / factor, as many physics steps more per control step).
         trials: seeds per (hand, scoop, object, wall angle) condition.
         wall_angles: wall orientations, rad.
         workers: processes.
@@ -101,3 +105,66 @@ def reset_memory(resets: int = 2000, hand: str = "ssg", warmup: int = 100) -> di
         env.close()
     return {"resets": resets, "hand": hand, "rss_start_mb": start / 2**20, "rss_end_mb": end / 2**20,
             "growth_percent": 100.0 * (end - start) / start, "samples_mb": samples}
+
+
+FINGERPRINT_SCOOPS = {"ssg": ("OS", "1A", "1B", "1C", None), "softhand": ("2A", "2B", "2C", "2D", None)}
+FINGERPRINT_OBJECTS = ("tea_box", "coffee_mug", "plush_toy", "drink_can", "foam_ball")
+
+
+def fingerprint_cases(seeds_per_object: int = 2) -> list[tuple[str, str | None, str, int]]:
+    """``(hand, scoop, object, seed)`` of the fingerprinted episodes: both hands, every catalog scoop and none,
+    five training objects, ``seeds_per_object`` seeds each (random wall angles)."""
+    return [(hand, scoop, obj, 100 * i + k) for hand, scoops in FINGERPRINT_SCOOPS.items() for scoop in scoops
+            for i, obj in enumerate(FINGERPRINT_OBJECTS) for k in range(seeds_per_object)]
+
+
+def fingerprint_key(hand: str, scoop: str | None, obj: str, seed: int) -> str:
+    return f"{hand}/{scoop}/{obj}/{seed}"
+
+
+def rollout_fingerprints(cases=None) -> dict[str, list]:
+    """Run scripted episodes and hash each one.
+
+    Args:
+        cases: ``(hand, scoop, object, seed)`` tuples (default :func:`fingerprint_cases`).
+
+    Returns:
+        ``"hand/scoop/object/seed" -> [hash, control steps, is_success, failure_reason]``. Equal hashes mean
+        bit-identical observations, rewards and ``info`` at every step. They are reproducible on one machine, not
+        across machines (BLAS kernels and PyBullet builds round differently).
+    """
+    from scoop_gym.control.scripted import ScoopGraspController
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    cases = fingerprint_cases() if cases is None else list(cases)
+    envs: dict[str, ScoopGraspEnv] = {}
+    out: dict[str, list] = {}
+    try:
+        for hand, scoop, obj, seed in cases:
+            env = envs.get(hand) or envs.setdefault(hand, ScoopGraspEnv(hand=hand, object=obj))
+            obs, info = env.reset(seed=seed, options={"scoop": scoop, "object": obj, "wall_angle": None})
+            controller = ScoopGraspController(env.control_dt)
+            digest = hashlib.sha256(obs.tobytes())
+            steps = 0
+            while True:
+                obs, reward, terminated, truncated, info = env.step(controller(obs))
+                steps += 1
+                digest.update(obs.tobytes())
+                digest.update(np.float64(reward).tobytes())
+                digest.update(json.dumps(info, sort_keys=True, default=str).encode())
+                if terminated or truncated:
+                    break
+            out[fingerprint_key(hand, scoop, obj, seed)] = [digest.hexdigest()[:16], steps, info["is_success"],
+                                                            info["failure_reason"]]
+    finally:
+        for env in envs.values():
+            env.close()
+    return out
+
+
+def fingerprint_machine() -> dict:
+    """What fingerprints depend on besides the code: CPU model, Python, numpy and PyBullet versions."""
+    from scoop_gym.bench import machine_info
+
+    info = machine_info()
+    return {k: info[k] for k in ("cpu", "python", "numpy", "pybullet")}
