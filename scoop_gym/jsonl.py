@@ -53,11 +53,12 @@ def appender(path: str | os.PathLike, after: Callable[[dict], None] | None = Non
         yield append
 
 
-def pin_settings(path: str | os.PathLike, settings: dict, what: str) -> None:
+def pin_settings(path: str | os.PathLike, settings: dict, what: str, legacy: dict | None = None) -> None:
     """Write ``settings`` to ``path`` (JSON) the first time; later, refuse any that differ from those stored.
 
     Only the keys of ``settings`` are compared (a stored file may hold more). ``what`` names the run in the
-    error, e.g. ``"a design run"``.
+    error, e.g. ``"a design run"``. ``legacy`` gives the values to assume for keys that a stored file lacks
+    (settings added after it was written).
 
     Raises:
         ValueError: the stored settings differ; the message lists each differing key as (stored, asked).
@@ -69,7 +70,8 @@ def pin_settings(path: str | os.PathLike, settings: dict, what: str) -> None:
         return
     with open(path, encoding="utf-8") as fh:
         theirs = json.load(fh)
-    diff = {k: (theirs.get(k), v) for k, v in settings.items() if theirs.get(k) != v}
+    legacy = legacy or {}
+    diff = {k: (theirs.get(k, legacy.get(k)), v) for k, v in settings.items() if theirs.get(k, legacy.get(k)) != v}
     if diff:
         folder = os.path.dirname(os.fspath(path)) or "."
         raise ValueError(f"{folder} holds {what} with other settings {diff} (stored, asked); use another --out "

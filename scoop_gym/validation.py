@@ -23,6 +23,15 @@ import numpy as np
 
 from scoop_gym.sim.bullet import SolverSettings
 
+PHYSICS_VERSION = 1
+"""Version of what a rollout computes: the hands, scene, solver settings, env step, task and scripted controller.
+
+Bump it in the commit that changes any rollout on purpose (``tests/test_fingerprints.py`` fails until new
+fingerprints are recorded with ``scripts/rollout_fingerprint.py``). The resumable trial logs, the selector's
+datasets, design runs and the no-scoop pose cache carry it, so results of the old physics are re-run or
+refused instead of being mixed with new ones. Files written before it existed count as version 1.
+"""
+
 AGREEMENT_CONDITIONS = {
     "ssg": "none,OS,1A,1B,1C",
     "softhand": "none,2A,2B,2C,2D",

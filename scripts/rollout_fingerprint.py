@@ -18,7 +18,7 @@ import argparse
 import json
 import sys
 
-from scoop_gym.validation import fingerprint_machine, rollout_fingerprints
+from scoop_gym.validation import PHYSICS_VERSION, fingerprint_machine, rollout_fingerprints
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,7 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     prints = rollout_fingerprints()
     machine = fingerprint_machine()
     with open(args.out, "w", encoding="utf-8") as fh:
-        json.dump({"machine": machine, "episodes": prints}, fh, indent=1, sort_keys=True)
+        json.dump({"machine": machine, "physics_version": PHYSICS_VERSION, "episodes": prints}, fh, indent=1,
+                  sort_keys=True)
     print(f"{len(prints)} episodes, {sum(v[2] for v in prints.values())} successes -> {args.out}")
     if not args.compare:
         return 0

@@ -14,9 +14,28 @@ from pathlib import Path
 
 import pytest
 
-from scoop_gym.validation import fingerprint_cases, fingerprint_key, fingerprint_machine, rollout_fingerprints
+import scoop_gym.trials as trials
+from scoop_gym.objects import get_object
+from scoop_gym.validation import (
+    PHYSICS_VERSION,
+    fingerprint_cases,
+    fingerprint_key,
+    fingerprint_machine,
+    rollout_fingerprints,
+)
 
 RECORDED = Path(__file__).resolve().parents[1] / "docs" / "fingerprints" / "rollouts.json"
+
+
+def test_the_recorded_fingerprints_are_of_this_physics_version():
+    # A deliberate physics change bumps PHYSICS_VERSION and records new fingerprints in the same commit.
+    assert json.loads(RECORDED.read_text())["physics_version"] == PHYSICS_VERSION
+
+
+def test_trial_keys_of_physics_version_1_are_those_of_the_existing_logs():
+    # Resumable logs written before PHYSICS_VERSION existed stay valid while it is 1: same key as then.
+    spec = trials.TrialSpec("ssg", "OS", None, get_object("tea_box"), 3, 0.4, None)
+    assert PHYSICS_VERSION > 1 or spec.key() == "f1b7d2d319521a06e186"
 
 
 def test_rollouts_match_the_recorded_fingerprints():

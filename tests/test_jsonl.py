@@ -30,3 +30,11 @@ def test_pin_settings_writes_once_then_refuses_other_settings(tmp_path):
     with pytest.raises(ValueError, match=r"holds a design run with other settings \{'seed': \(0, 1\)\}"):
         pin_settings(path, {"seed": 1, "hand": "ssg"}, "a design run")
     assert json.loads(path.read_text()) == {"seed": 0, "hand": "ssg"}  # never overwritten
+
+
+def test_pin_settings_assumes_legacy_values_for_keys_a_stored_file_lacks(tmp_path):
+    path = tmp_path / "dataset.json"
+    pin_settings(path, {"seed": 0}, "a dataset collected")  # written before physics_version existed
+    pin_settings(path, {"seed": 0, "physics_version": 1}, "a dataset collected", legacy={"physics_version": 1})
+    with pytest.raises(ValueError, match=r"'physics_version': \(1, 2\)"):
+        pin_settings(path, {"seed": 0, "physics_version": 2}, "a dataset collected", legacy={"physics_version": 1})

@@ -29,6 +29,7 @@ from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
 from scoop_gym.jsonl import appender, pin_settings, read_jsonl
 from scoop_gym.objects import ObjectSpec
 from scoop_gym.parallel import check_backend, run_tasks
+from scoop_gym.validation import PHYSICS_VERSION
 
 OPTIMIZERS = ("ga", "random", "cmaes")
 DESIGNS_FILE = "designs.jsonl"
@@ -173,7 +174,8 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    pin_settings(out / SETTINGS_FILE, asdict(settings), "a design run")
+    pin_settings(out / SETTINGS_FILE, {**asdict(settings), "physics_version": PHYSICS_VERSION}, "a design run",
+                 legacy={"physics_version": 1})
     pairs = make_pairs(objects, settings.orientations, settings.seed)
     if limit is not None:
         pairs = pairs[:limit]

@@ -29,6 +29,7 @@ import numpy as np
 from scoop_gym.atomic import atomic_write_bytes, atomic_write_json, atomic_write_text
 from scoop_gym.objects import get_object
 from scoop_gym.trials import wilson_interval
+from scoop_gym.validation import PHYSICS_VERSION
 
 from ..selector.data import ENTRIES_FILE, Dataset, read_entries
 
@@ -176,12 +177,13 @@ def exp3(model, train: Dataset, test: Dataset, folder: str | Path, out: str | Pa
     poses_path = out / "poses.json"
     stored = json.loads(poses_path.read_text(encoding="utf-8")) if poses_path.is_file() else None
     if stored is not None and stored.get("settings") == vars(search) and stored.get("hand") == test.hand \
-            and sorted(stored["poses"]) == sorted(names):
+            and stored.get("physics_version", 1) == PHYSICS_VERSION and sorted(stored["poses"]) == sorted(names):
         found = stored["poses"]
     else:
         results = optimize_pose(test.hand, [specs[n] for n in names], search, workers=workers, progress=progress)
         found = {r.object: r.to_dict() for r in results}
-        atomic_write_json(poses_path, {"hand": test.hand, "settings": vars(search), "poses": found})
+        atomic_write_json(poses_path, {"hand": test.hand, "settings": vars(search), "physics_version": PHYSICS_VERSION,
+                                       "poses": found})
     poses = {n: HandPose(**found[n]["pose"]) for n in names}
     trial_specs = pose_trials(test.hand, poses, sc.rows, specs, sc.trials)
     outcomes = run_logged(trial_specs, out / "no-scoop.trials.jsonl", workers=workers, progress=progress,
