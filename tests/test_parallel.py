@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-import json
+import math
 from concurrent.futures.process import BrokenProcessPool
 
 import pytest
 import scoop_gym.agents.selector.collect as collect_module
 from scoop_gym.agents.selector.collect import CollectSettings, collect
 from scoop_gym.agents.selector.data import ENTRIES_FILE, read_entries
-from worker_death import DieOnce, always_die, was_killed
+from worker_death import DieOnce, always_die, check_trials_logged_once_despite_a_dead_worker, was_killed
 
-import scoop_gym.trials as trials
-from scoop_gym.objects import resolve_objects
 from scoop_gym.parallel import run_tasks
-from scoop_gym.trials import TrialSpec, read_log, run_logged
 
 
 def test_results_come_back_by_index_from_any_chunking():
@@ -38,28 +35,12 @@ def test_a_worker_that_always_dies_raises_after_the_retries():
 
 def test_an_exception_of_the_task_is_passed_on_not_retried():
     with pytest.raises(ValueError, match="math domain error"):
-        import math
-
         list(run_tasks(math.sqrt, [4.0, -1.0, 9.0], workers=2))
 
 
 def test_a_dead_worker_is_retried_and_its_trials_logged_once(tmp_path, monkeypatch):
-    specs = [TrialSpec("ssg", "OS", None, obj, 3 + k, 0.4, None) for obj in resolve_objects("tea_box,drink_can")
-             for k in range(2)]
-    expected = trials.run_specs(specs, workers=1)
-    marker = tmp_path / "killed"
-    # The pool sends run_one by reference (a patched run_one would not pickle); what it calls is patched instead,
-    # and the forked workers inherit the patch.
-    monkeypatch.setattr(trials, "_env_for", DieOnce(trials._env_for, marker))
-    log = tmp_path / "trials.jsonl"
     with pytest.warns(RuntimeWarning, match="a pool worker died"):
-        outcomes = run_logged(specs, log, workers=2)
-    assert was_killed(marker)
-    assert outcomes == expected
-    lines = log.read_text().splitlines()
-    assert len(lines) == len(specs)  # none lost, none twice
-    assert sorted(json.loads(line)["key"] for line in lines) == sorted(s.key() for s in specs)
-    assert len(read_log(log)) == len(specs)
+        check_trials_logged_once_despite_a_dead_worker(tmp_path, monkeypatch, "_env_for", "process")
 
 
 def test_collect_survives_a_dead_worker(tmp_path, monkeypatch):

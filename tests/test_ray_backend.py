@@ -15,12 +15,11 @@ import worker_death
 from scoop_gym.agents.design.runner import DesignSettings, run_design
 from scoop_gym.agents.selector.collect import CollectSettings, collect
 from scoop_gym.agents.selector.data import ENTRIES_FILE, read_entries
-from worker_death import DieOnce, was_killed
+from worker_death import DieOnce, check_trials_logged_once_despite_a_dead_worker, was_killed
 
-import scoop_gym.trials as trials
 from scoop_gym.objects import resolve_objects
 from scoop_gym.parallel import run_tasks
-from scoop_gym.trials import TrialSpec, read_log, run_logged, run_trials
+from scoop_gym.trials import run_trials
 
 ray = pytest.importorskip("ray")
 
@@ -48,20 +47,7 @@ def test_evaluate_on_ray_gives_the_process_pool_outcomes(local_ray):
 
 
 def test_a_dead_worker_is_retried_and_its_trials_logged_once(local_ray, tmp_path, monkeypatch):
-    specs = [TrialSpec("ssg", "OS", None, obj, 3 + k, 0.4, None) for obj in resolve_objects("tea_box,drink_can")
-             for k in range(2)]
-    expected = trials.run_specs(specs, workers=1)
-    marker = tmp_path / "killed"
-    monkeypatch.setattr(trials, "run_one", DieOnce(trials.run_one, marker))
-    log = tmp_path / "trials.jsonl"
-    outcomes = run_logged(specs, log, workers=2, backend="ray")
-    assert was_killed(marker)  # one worker died, its task ran again elsewhere
-    assert outcomes == expected
-    lines = log.read_text().splitlines()
-    assert len(lines) == len(specs)  # every trial logged once: none lost, none twice
-    assert sorted(json.loads(line)["key"] for line in lines) == sorted(s.key() for s in specs)
-    assert run_logged(specs, log, workers=2, backend="ray") == expected  # resumed: nothing to run
-    assert len(log.read_text().splitlines()) == len(specs) and len(read_log(log)) == len(specs)
+    check_trials_logged_once_despite_a_dead_worker(tmp_path, monkeypatch, "run_one", "ray")
 
 
 def test_collect_on_ray_gives_the_process_pool_entries_even_when_a_worker_dies(local_ray, tmp_path, monkeypatch):
