@@ -127,8 +127,8 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int) 
             return time.perf_counter() - t0
 
         stepped()  # warm-up
-        env_times = [stepped() for _ in range(repeats)]
-        raw_times = [raw() for _ in range(repeats)]
+        # Interleaved, so that a slow spell of the machine falls on both sides alike.
+        env_times, raw_times = zip(*[(stepped(), raw()) for _ in range(repeats)])
     finally:
         env.close()
     t_env, t_raw = statistics.median(env_times), statistics.median(raw_times)
@@ -193,8 +193,7 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0) -> 
             return elapsed, env.sim.get_base_pose("object")
 
         stepped()  # warm-up
-        env_runs = [stepped() for _ in range(repeats)]
-        raw_runs = [replay() for _ in range(repeats)]
+        env_runs, raw_runs = zip(*[(stepped(), replay()) for _ in range(repeats)])  # interleaved, as above
     finally:
         env.close()
     same = all(np.array_equal(a[1][0], b[1][0]) and np.array_equal(a[1][1], b[1][1])
@@ -293,6 +292,7 @@ def run(quick: bool = False) -> dict:
         when there are 2 cores}``.
     """
     trials, repeats = (6, 3) if quick else (20, 5)
+    grasp_repeats = 5 if quick else 15  # one trial each, about a second per repeat pair
     control_steps = 80 if quick else 160
     pool_trials = 8 if quick else 24
     result: dict = {"machine": machine_info(), "quick": bool(quick), "trials": [], "env_overhead": [],
@@ -301,7 +301,7 @@ def run(quick: bool = False) -> dict:
         result["trials"].append(bench_trials(hand, scoop, trials, repeats))
     for hand, scoop in BENCH_SCOOPS.items():
         result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats))
-        result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, repeats))
+        result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, grasp_repeats))
     if result["machine"]["cores"] >= 2:
         result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats)
         result["machine_scaling"] = bench_machine_scaling()
