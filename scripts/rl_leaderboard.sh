@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The runs behind docs/leaderboard.md (SSG hand, seed 0): training, evaluation on 100 episodes, reference policies.
+# The runs behind docs/leaderboard.md (SSG hand, seed 0; residual PPO on ScoopGrasp-v0 seeds 0-2): training, evaluation on 100 episodes, reference policies.
 #   scripts/rl_leaderboard.sh grasp      # ScoopGrasp-v0: PPO and SAC residual, PPO from scratch, scripted, random
 #   scripts/rl_leaderboard.sh select     # ScoopSelect-v0 (PPO + VoxNet on the dataset) and ScoopDesign-v0 (PPO)
 #   scripts/rl_leaderboard.sh select-more  # ScoopSelect-v0 on the SoftHand (2A-2D) and the designed SSG catalog
@@ -14,8 +14,10 @@ newest() { ls -d "$OUT"/"$1"* | sort | tail -1; }
 
 case "${1:-}" in
 grasp)
-  $SG train --algo ppo --env ScoopGrasp-v0 --hand ssg --seed 0 --out "$OUT"
-  $SG eval "$(newest ScoopGrasp-v0_ppo_ssg_s0_)" --episodes 100
+  for seed in 0 1 2; do
+    $SG train --algo ppo --env ScoopGrasp-v0 --hand ssg --seed $seed --out "$OUT"
+    $SG eval "$(newest ScoopGrasp-v0_ppo_ssg_s${seed}_)" --episodes 100
+  done
   $SG eval --baseline scripted --env ScoopGrasp-v0 --hand ssg --episodes 100 --out "$B/grasp-scripted.json"
   $SG eval --baseline random --env ScoopGrasp-v0 --hand ssg --episodes 100 --out "$B/grasp-random.json"
   $SG train --algo sac --env ScoopGrasp-v0 --hand ssg --seed 0 --out "$OUT"
