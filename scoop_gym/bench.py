@@ -128,7 +128,7 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int) 
 
         stepped()  # warm-up
         # Interleaved, so that a slow spell of the machine falls on both sides alike.
-        env_times, raw_times = zip(*[(stepped(), raw()) for _ in range(repeats)])
+        env_times, raw_times = zip(*[(stepped(), raw()) for _ in range(repeats)], strict=True)
     finally:
         env.close()
     t_env, t_raw = statistics.median(env_times), statistics.median(raw_times)
@@ -193,7 +193,7 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0) -> 
             return elapsed, env.sim.get_base_pose("object")
 
         stepped()  # warm-up
-        env_runs, raw_runs = zip(*[(stepped(), replay()) for _ in range(repeats)])  # interleaved, as above
+        env_runs, raw_runs = zip(*[(stepped(), replay()) for _ in range(repeats)], strict=True)  # interleaved
     finally:
         env.close()
     same = all(np.array_equal(a[1][0], b[1][0]) and np.array_equal(a[1][1], b[1][1])

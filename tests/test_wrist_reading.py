@@ -63,3 +63,24 @@ def test_no_contact_reads_zero():
     s = Signals.from_array(obs)
     assert s.force.tolist() == [0.0] * 3 and s.torque.tolist() == [0.0] * 3
     env.close()
+
+
+def test_every_observation_field_is_where_the_layout_says(pressing_env):
+    # The env writes the state vector itself; Signals.from_array reads it by STATE_LAYOUT: both must agree.
+    env = pressing_env
+    obs, *_ = env.step(encode_action([0.0, 0.0, -0.05], 0.0))
+    s = Signals.from_array(obs)
+    robot, layout = env.robot, env.layout
+    R = layout.wall_rotation
+
+    def f32(x):
+        return np.asarray(x, dtype=np.float32)
+
+    assert s.phase == env.task.state.phase
+    np.testing.assert_array_equal(f32(s.hand_position), f32(layout.to_wall(robot.position())))
+    np.testing.assert_array_equal(f32(s.hand_velocity), f32(R.T @ robot.velocity()))
+    assert f32(s.closure_command) == f32(robot.sigma)
+    assert f32(s.closure) == f32(robot.closure()) and f32(s.hinge) == f32(robot.hinge_angle())
+    np.testing.assert_array_equal(f32(s.object_size), f32([layout.object_height, layout.object_depth]))
+    assert f32(s.scoop_length) == f32(env.scoop.length)
+    assert f32(s.time) == f32(26 * env.control_dt)  # the fixture's 25 steps and this one
