@@ -147,6 +147,7 @@ def _add_evaluate(sub) -> None:
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     _add_backend_args(p)
     p.add_argument("--no-randomize", action="store_true", help="nominal pose, friction and mass")
+    _add_solver_args(p, "the trials")
     p.add_argument("--out", default=None,
                    help="results JSON (default: runs/evaluate-HAND-seedS/results.json)")
     p.set_defaults(func=cmd_evaluate)
@@ -154,6 +155,7 @@ def _add_evaluate(sub) -> None:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from scoop_gym.design import CATALOGS, NO_SCOOP_NAME, check_hand
+    from scoop_gym.sim.bullet import SolverSettings
     from scoop_gym.trials import run_trials, summarize
 
     hand = check_hand(args.hand)
@@ -166,13 +168,16 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     # Each finished trial goes to a log beside the results: re-running the command resumes.
     log = out.with_name(out.stem + ".trials.jsonl")
     out.parent.mkdir(parents=True, exist_ok=True)
+    solver = _solver_from_args(args)
     outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
                           gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log,
-                          backend=args.backend, address=args.address)
+                          backend=args.backend, address=args.address,
+                          solver=None if solver == SolverSettings() else solver)
     rows = summarize(outcomes)
     atomic_write_json(out, rows)
     print(format_table(rows))
-    print(f"\n{len(outcomes)} trials -> {out} (trial log: {log})")
+    physics = "" if solver == SolverSettings() else f" at {args.hz} Hz, {solver.solver_iterations} iterations"
+    print(f"\n{len(outcomes)} trials{physics} -> {out} (trial log: {log})")
     return 0
 
 
@@ -711,6 +716,28 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_solver_args(p, what: str) -> None:
+    """``--hz`` and ``--iterations``: the physics settings of ``what`` (default: the env's, 240 Hz and 50)."""
+    p.add_argument("--hz", type=int, default=240, help=f"physics rate of {what}, Hz; a multiple of the 40 Hz "
+                                                        "control rate (default: 240)")
+    p.add_argument("--iterations", type=int, default=None,
+                   help=f"solver iterations per physics step of {what} (default: the env's, 50)")
+
+
+def _solver_from_args(args: argparse.Namespace):
+    """The ``SolverSettings`` of ``--hz`` and ``--iterations`` (same 40 Hz control rate)."""
+    from scoop_gym.sim.bullet import SolverSettings
+
+    default = SolverSettings()
+    control_hz = round(1.0 / default.control_dt)
+    if args.hz < control_hz or args.hz % control_hz:
+        raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {args.hz}")
+    iterations = default.solver_iterations if args.iterations is None else args.iterations
+    _check_positive("--iterations", iterations)
+    settings = SolverSettings(1.0 / args.hz, iterations, args.hz // control_hz)
+    return settings
+
+
 # -- validate ---------------------------------------------------------------------------------------
 def _add_validate(sub) -> None:
     p = sub.add_parser("validate", help="check the simulator: solver agreement and memory over resets",
@@ -718,10 +745,7 @@ def _add_validate(sub) -> None:
                                    "and resident memory over many resets (docs/results.md).")
     p.add_argument("--what", default="solver,memory", help="comma list of: solver, memory")
     p.add_argument("--trials", type=int, default=1, help="seeds per condition in the solver study")
-    p.add_argument("--hz", type=int, default=240, help="physics rate under test, Hz; a multiple of the 40 Hz "
-                                                        "control rate (default: 240)")
-    p.add_argument("--iterations", type=int, default=None,
-                   help="solver iterations per step under test (default: the env's)")
+    _add_solver_args(p, "the settings under test")
     p.add_argument("--resets", type=int, default=2000, help="resets in the memory study")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--out", default=None, help="also write the figures to this JSON file")
@@ -737,18 +761,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
         raise ValueError(f"--what takes solver and/or memory, got {sorted(unknown)}")
     result: dict = {}
     if "solver" in what:
-        from scoop_gym.sim.bullet import SolverSettings
-
-        default = SolverSettings()
-        control_hz = round(1.0 / default.control_dt)
-        if args.hz < control_hz or args.hz % control_hz:
-            raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {args.hz}")
-        iterations = default.solver_iterations if args.iterations is None else args.iterations
-        _check_positive("--iterations", iterations)
-        settings = SolverSettings(1.0 / args.hz, iterations, args.hz // control_hz)
+        settings = _solver_from_args(args)
         r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True)
         result["solver"] = r
-        print(f"solver ({args.hz} Hz, {iterations} iterations): {r['trials']} trials, agreement "
+        print(f"solver ({args.hz} Hz, {settings.solver_iterations} iterations): {r['trials']} trials, agreement "
               f"{100 * r['agreement']:.1f}% with the 4x finer step ({r['successes']} vs {r['reference_successes']} "
               f"successes; {r['seconds']:.0f} s vs {r['reference_seconds']:.0f} s)")
     if "memory" in what:

@@ -41,6 +41,22 @@ def test_evaluate_writes_json_rows(tmp_path, capsys):
     assert not list(out.parent.glob("*.tmp")), "temporary file left behind"
 
 
+def test_evaluate_runs_at_the_physics_rate_asked(tmp_path, capsys, monkeypatch):
+    import scoop_gym.trials as trials
+    from scoop_gym.sim.bullet import SolverSettings
+
+    seen = []
+    real = trials.run_one
+    monkeypatch.setattr(trials, "run_one", lambda spec: seen.append(spec.solver) or real(spec))
+    args = ["evaluate", "--hand", "ssg", "--scoops", "OS", "--objects", "tea_box", "--trials", "1",
+            "--wall-angles", "0.4", "--workers", "1"]
+    assert main([*args, "--hz", "480", "--out", str(tmp_path / "480" / "results.json")]) == 0
+    assert seen == [SolverSettings(1.0 / 480, 50, 12)]
+    assert "at 480 Hz, 50 iterations" in capsys.readouterr().out
+    assert main([*args, "--out", str(tmp_path / "240" / "results.json")]) == 0
+    assert seen[-1] is None  # the default: trial keys of existing logs unchanged
+
+
 def test_unknown_scoop_exits_2_with_one_line(tmp_path):
     out = tmp_path / "results.json"
     proc = _cli("evaluate", "--hand", "ssg", "--scoops", "OS,9Z", "--objects", "cracker_box", "--trials", "1",
@@ -63,6 +79,7 @@ def test_unknown_scoop_exits_2_with_one_line(tmp_path):
         ["evaluate", "--hand", "ssg", "--objects", "cracker_box", "--trials", "0"],
         ["evaluate", "--hand", "ssg", "--objects", "cracker_box", "--wall-angles", "0,north"],
         ["evaluate", "--hand", "ssg", "--objects", "cracker_box", "--gap", "-0.01"],
+        ["evaluate", "--hand", "ssg", "--objects", "cracker_box", "--hz", "100"],
         ["export-stl", "--scoop", "9Z"],
         ["export-stl", "--scoop", "none"],
         ["export-stl", "--scoop", "2B", "--hand", "ssg"],
@@ -73,7 +90,7 @@ def test_unknown_scoop_exits_2_with_one_line(tmp_path):
         ["fidelity", "no/such/run"],
         ["bench", "--what", "speed"],
     ],
-    ids=["hand", "object", "yaml", "trials", "angles", "gap", "stl-scoop", "stl-none", "stl-hand", "demo",
+    ids=["hand", "object", "yaml", "trials", "angles", "gap", "hz", "stl-scoop", "stl-none", "stl-hand", "demo",
          "design-optimizer", "design-population", "design-quality", "fidelity-run",
          "bench-what"],
 )
