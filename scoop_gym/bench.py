@@ -70,21 +70,21 @@ def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, list[fl
     return statistics.median(times), times
 
 
-def _specs(hand: str, scoop: str, n: int, seed: int = 0) -> list:
+def _specs(hand: str, scoop: str, n: int, seed: int = 0, solver=None) -> list:
     from scoop_gym.design import resolve_scoop
     from scoop_gym.objects import resolve_objects
     from scoop_gym.trials import TrialSpec
 
     obj = resolve_objects(BENCH_OBJECT)[0]
     design = resolve_scoop(hand, scoop)
-    return [TrialSpec(hand, scoop, design, obj, seed + k, None, None) for k in range(n)]
+    return [TrialSpec(hand, scoop, design, obj, seed + k, None, None, solver=solver) for k in range(n)]
 
 
-def bench_trials(hand: str, scoop: str, n: int, repeats: int) -> dict:
+def bench_trials(hand: str, scoop: str, n: int, repeats: int, solver=None) -> dict:
     """(a) Scripted trials per second on one core."""
     from scoop_gym.trials import run_specs
 
-    specs = _specs(hand, scoop, n)
+    specs = _specs(hand, scoop, n, solver=solver)
     run_specs(specs[:1], workers=1)  # warm-up: builds this process's env
     outcomes: list = []
 
@@ -99,14 +99,14 @@ def bench_trials(hand: str, scoop: str, n: int, repeats: int) -> dict:
             "all_seconds": times}
 
 
-def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int) -> dict:
+def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, solver=None) -> dict:
     """(b) ``env.step`` with the hand holding still vs raw ``stepSimulation`` of the same scene."""
     import numpy as np
 
     from scoop_gym.control.action import encode_action
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 
-    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, wall_angle=0.0, randomize=False,
+    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, wall_angle=0.0, randomize=False, solver=solver,
                         max_episode_steps=control_steps + 1)
     hold = encode_action(np.zeros(3), 0.0)  # no wrist motion, fingers open
     substeps = env.sim.settings.substeps
@@ -140,7 +140,7 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int) 
             "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
 
 
-def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0) -> dict:
+def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, solver=None) -> dict:
     """(b) during a grasp: ``env.step`` through one scripted trial against a raw replay of the same motion.
 
     The trial is recorded once (the wrist target and closure the env sends each control step).
@@ -154,7 +154,7 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0) -> 
     from scoop_gym.control.scripted import ScoopGraspController
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 
-    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT)
+    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, solver=solver)
     try:
         obs, _ = env.reset(seed=seed)
         controller = ScoopGraspController(env.control_dt)
@@ -212,11 +212,11 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0) -> 
             "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
 
 
-def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2) -> dict:
+def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2, solver=None) -> dict:
     """(c) The same trial list on ``workers`` processes vs one."""
     from scoop_gym.trials import run_specs
 
-    specs = _specs(hand, scoop, n)
+    specs = _specs(hand, scoop, n, solver=solver)
     run_specs(specs[:1], workers=1)  # warm the serial env, as the pool's workers build theirs in the run
     t1, times1 = _median_time(lambda: run_specs(specs, workers=1), repeats)
     tn, timesn = _median_time(lambda: run_specs(specs, workers=workers), repeats)
@@ -255,7 +255,12 @@ def format_report(result: dict) -> str:
     load = m.get("load_average")
     lines = [f"machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, PyBullet {m['pybullet']}"
              + (f", load average {load[0]:.2f} at start" if load else ""),
-             f"mode: {'quick' if result['quick'] else 'full'}", "", "(a) scripted trials, one process:"]
+             f"mode: {'quick' if result['quick'] else 'full'}"]
+    physics = result.get("physics")
+    if physics is not None:
+        lines.append(f"physics: {1.0 / physics['time_step']:.0f} Hz, {physics['solver_iterations']} solver iterations, "
+                     f"{physics['substeps']} physics steps per control step")
+    lines += ["", "(a) scripted trials, one process:"]
     for r in result["trials"]:
         lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['trials_per_s_per_core']:6.2f} trials/s/core "
                      f"({r['ms_per_trial']:.0f} ms/trial, {r['control_steps_per_trial']:.0f} control steps, "
@@ -280,11 +285,12 @@ def format_report(result: dict) -> str:
     return "\n".join(lines)
 
 
-def run(quick: bool = False) -> dict:
+def run(quick: bool = False, solver=None) -> dict:
     """Run the benchmarks, print the report, return the figures.
 
     Args:
         quick: fewer trials and repeats (about a minute on 2 cores instead of several).
+        solver: physics settings of every measure (default: the env's, ``SolverSettings()``).
 
     Returns:
         ``{"machine", "quick", "trials": [(a) per hand], "env_overhead": [(b), hand still, per hand],
@@ -295,15 +301,18 @@ def run(quick: bool = False) -> dict:
     grasp_repeats = 5 if quick else 15  # one trial each, about a second per repeat pair
     control_steps = 80 if quick else 160
     pool_trials = 8 if quick else 24
-    result: dict = {"machine": machine_info(), "quick": bool(quick), "trials": [], "env_overhead": [],
-                    "grasp_overhead": [], "pool": None}
+    from scoop_gym.sim.bullet import SolverSettings
+
+    physics = vars(solver or SolverSettings())
+    result: dict = {"machine": machine_info(), "quick": bool(quick), "physics": physics, "trials": [],
+                    "env_overhead": [], "grasp_overhead": [], "pool": None}
     for hand, scoop in BENCH_SCOOPS.items():
-        result["trials"].append(bench_trials(hand, scoop, trials, repeats))
+        result["trials"].append(bench_trials(hand, scoop, trials, repeats, solver))
     for hand, scoop in BENCH_SCOOPS.items():
-        result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats))
-        result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, grasp_repeats))
+        result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats, solver))
+        result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, grasp_repeats, solver=solver))
     if result["machine"]["cores"] >= 2:
-        result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats)
+        result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats, solver=solver)
         result["machine_scaling"] = bench_machine_scaling()
     print(format_report(result))
     return result

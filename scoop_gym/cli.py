@@ -169,14 +169,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     log = out.with_name(out.stem + ".trials.jsonl")
     out.parent.mkdir(parents=True, exist_ok=True)
     solver = _solver_from_args(args)
+    if solver == SolverSettings():
+        solver = None  # the env's own settings: trial keys (and so the logs of earlier runs) stay as they were
     outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
                           gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log,
-                          backend=args.backend, address=args.address,
-                          solver=None if solver == SolverSettings() else solver)
+                          backend=args.backend, address=args.address, solver=solver)
     rows = summarize(outcomes)
     atomic_write_json(out, rows)
     print(format_table(rows))
-    physics = "" if solver == SolverSettings() else f" at {args.hz} Hz, {solver.solver_iterations} iterations"
+    physics = "" if solver is None else f" at {args.hz} Hz, {solver.solver_iterations} iterations"
     print(f"\n{len(outcomes)} trials{physics} -> {out} (trial log: {log})")
     return 0
 
@@ -692,6 +693,7 @@ def _add_bench(sub) -> None:
     p.add_argument("--what", default="trials,design",
                    help="comma list: trials (dynamic trials, env overhead, pool) and/or design (quasi-static "
                         "evaluator, GA per pair, design pool) (default: both)")
+    _add_solver_args(p, "the trial benchmarks")
     p.add_argument("--out", default=None, help="also write the figures to this JSON file")
     p.set_defaults(func=cmd_bench)
 
@@ -705,7 +707,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--what: expected trials and/or design, got {args.what!r}")
     result: dict = {"machine": bench.machine_info()}
     if "trials" in what:
-        result.update(bench.run(quick=args.quick))
+        result.update(bench.run(quick=args.quick, solver=_solver_from_args(args)))
     if "design" in what:
         from scoop_gym.agents.design import bench as design_bench
 
@@ -734,8 +736,7 @@ def _solver_from_args(args: argparse.Namespace):
         raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {args.hz}")
     iterations = default.solver_iterations if args.iterations is None else args.iterations
     _check_positive("--iterations", iterations)
-    settings = SolverSettings(1.0 / args.hz, iterations, args.hz // control_hz)
-    return settings
+    return SolverSettings(1.0 / args.hz, iterations, args.hz // control_hz)
 
 
 # -- validate ---------------------------------------------------------------------------------------

@@ -52,29 +52,27 @@ def test_shipped_hyperparams_load(env_id):
         assert "ResidualScripted" in next(iter(hp["env_wrapper"][0]))
 
 
-def test_bad_hyperparams_give_clear_errors(tmp_path):
+@pytest.mark.parametrize(("text", "message"), [
+    ("ppo: {n_timesteps: 10, n_stepz: 5}\n", "unknown key\\(s\\) n_stepz"),
+    ("ppo: {n_timesteps: 10, vec_env: threads}\n", "vec_env must be one of dummy, subproc"),
+    ("ppo: {n_timesteps: 10, env_wrapper: [no.such.Wrapper]}\n", "cannot import 'no.such.Wrapper'"),
+    ("ppo: {n_timesteps: [1\n", "not valid YAML"),
+    ("ppo: {policy: MlpPolicy}\n", "n_timesteps is missing"),
+], ids=["unknown-key", "vec-env", "wrapper", "yaml", "no-timesteps"])
+def test_bad_hyperparameter_file_gives_a_clear_error(tmp_path, text, message):
+    bad = tmp_path / "bad.yml"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        load_hyperparams("ScoopGrasp-v0", "ppo", bad)
+
+
+def test_bad_hyperparams_give_clear_errors():
     with pytest.raises(ValueError, match="unknown algo 'dqn'"):
         load_hyperparams("ScoopGrasp-v0", "dqn")
     with pytest.raises(ValueError, match="unknown env 'Nope-v0'"):
         load_hyperparams("Nope-v0", "ppo")
     with pytest.raises(ValueError, match="no section 'sac'"):
         load_hyperparams("ScoopSelect-v0", "sac")
-    bad = tmp_path / "bad.yml"
-    bad.write_text("ppo: {n_timesteps: 10, n_stepz: 5}\n")
-    with pytest.raises(ValueError, match="unknown key\\(s\\) n_stepz"):
-        load_hyperparams("ScoopGrasp-v0", "ppo", bad)
-    bad.write_text("ppo: {n_timesteps: 10, vec_env: threads}\n")
-    with pytest.raises(ValueError, match="vec_env must be one of dummy, subproc"):
-        load_hyperparams("ScoopGrasp-v0", "ppo", bad)
-    bad.write_text("ppo: {n_timesteps: 10, env_wrapper: [no.such.Wrapper]}\n")
-    with pytest.raises(ValueError, match="cannot import 'no.such.Wrapper'"):
-        load_hyperparams("ScoopGrasp-v0", "ppo", bad)
-    bad.write_text("ppo: {n_timesteps: [1\n")
-    with pytest.raises(ValueError, match="not valid YAML"):
-        load_hyperparams("ScoopGrasp-v0", "ppo", bad)
-    bad.write_text("ppo: {policy: MlpPolicy}\n")
-    with pytest.raises(ValueError, match="n_timesteps is missing"):
-        load_hyperparams("ScoopGrasp-v0", "ppo", bad)
     assert parse_overrides(["n_steps=64", "env_wrapper=null"]) == {"n_steps": 64, "env_wrapper": None}
     with pytest.raises(ValueError, match="KEY=VALUE"):
         parse_overrides(["n_steps"])
