@@ -258,8 +258,9 @@ def format_report(result: dict) -> str:
              f"mode: {'quick' if result['quick'] else 'full'}"]
     physics = result.get("physics")
     if physics is not None:
+        friction = "cone" if physics.get("cone_friction", True) else "pyramid"  # files before v2: cone
         lines.append(f"physics: {1.0 / physics['time_step']:.0f} Hz, {physics['solver_iterations']} solver iterations, "
-                     f"{physics['substeps']} physics steps per control step")
+                     f"{physics['substeps']} physics steps per control step, friction {friction}")
     lines += ["", "(a) scripted trials, one process:"]
     for r in result["trials"]:
         lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['trials_per_s_per_core']:6.2f} trials/s/core "

@@ -177,7 +177,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     rows = summarize(outcomes)
     atomic_write_json(out, rows)
     print(format_table(rows))
-    physics = "" if solver is None else f" at {args.hz} Hz, {solver.solver_iterations} iterations"
+    physics = "" if solver is None else f" at {solver.label}"
     print(f"\n{len(outcomes)} trials{physics} -> {out} (trial log: {log})")
     return 0
 
@@ -719,24 +719,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _add_solver_args(p, what: str) -> None:
-    """``--hz`` and ``--iterations``: the physics settings of ``what`` (default: the env's, 240 Hz and 50)."""
-    p.add_argument("--hz", type=int, default=240, help=f"physics rate of {what}, Hz; a multiple of the 40 Hz "
-                                                        "control rate (default: 240)")
+    """``--hz``, ``--iterations`` and ``--cone-friction``: the physics settings of ``what`` (default: the env's,
+    physics version 2: 360 Hz, 50 iterations, friction pyramid)."""
+    p.add_argument("--hz", type=int, default=None, help=f"physics rate of {what}, Hz; a multiple of the 40 Hz "
+                                                         "control rate (default: the env's, 360)")
     p.add_argument("--iterations", type=int, default=None,
                    help=f"solver iterations per physics step of {what} (default: the env's, 50)")
+    p.add_argument("--cone-friction", action="store_true",
+                   help="PyBullet's friction cone instead of the env's friction pyramid "
+                        "(with --hz 240: physics version 1, behind the figures measured before version 2)")
 
 
 def _solver_from_args(args: argparse.Namespace):
-    """The ``SolverSettings`` of ``--hz`` and ``--iterations`` (same 40 Hz control rate)."""
+    """The ``SolverSettings`` of ``--hz``, ``--iterations`` and ``--cone-friction`` (same 40 Hz control rate)."""
     from scoop_gym.sim.bullet import SolverSettings
 
     default = SolverSettings()
     control_hz = round(1.0 / default.control_dt)
-    if args.hz < control_hz or args.hz % control_hz:
-        raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {args.hz}")
+    hz = round(1.0 / default.time_step) if args.hz is None else args.hz
+    if hz < control_hz or hz % control_hz:
+        raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {hz}")
     iterations = default.solver_iterations if args.iterations is None else args.iterations
     _check_positive("--iterations", iterations)
-    return SolverSettings(1.0 / args.hz, iterations, args.hz // control_hz)
+    if args.hz is None and args.iterations is None and not args.cone_friction:
+        return default
+    return SolverSettings(1.0 / hz, iterations, hz // control_hz, args.cone_friction)
 
 
 # -- validate ---------------------------------------------------------------------------------------
@@ -765,7 +772,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         settings = _solver_from_args(args)
         r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True)
         result["solver"] = r
-        print(f"solver ({args.hz} Hz, {settings.solver_iterations} iterations): {r['trials']} trials, agreement "
+        print(f"solver ({settings.label}): {r['trials']} trials, agreement "
               f"{100 * r['agreement']:.1f}% with the 4x finer step ({r['successes']} vs {r['reference_successes']} "
               f"successes; {r['seconds']:.0f} s vs {r['reference_seconds']:.0f} s)")
     if "memory" in what:

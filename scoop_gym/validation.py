@@ -23,13 +23,18 @@ import numpy as np
 
 from scoop_gym.sim.bullet import SolverSettings
 
-PHYSICS_VERSION = 1
+PHYSICS_VERSION = 2
 """Version of what a rollout computes: the hands, scene, solver settings, env step, task and scripted controller.
 
 Bump it in the commit that changes any rollout on purpose (``tests/test_fingerprints.py`` fails until new
 fingerprints are recorded with ``scripts/rollout_fingerprint.py``). The resumable trial logs, the selector's
 datasets, design runs and the no-scoop pose cache carry it, so results of the old physics are re-run or
 refused instead of being mixed with new ones. Files written before it existed count as version 1.
+
+History:
+    1. 240 Hz, 50 iterations, PyBullet's friction cone: 93.6 % agreement with a 4× finer step.
+    2. 360 Hz, 50 iterations, friction pyramid: 98.6 % (docs/results.md). Version 1 stays available as
+       :data:`scoop_gym.sim.bullet.PHYSICS_V1` (``--hz 240 --cone-friction``), with bit-identical rollouts.
 """
 
 AGREEMENT_CONDITIONS = {
@@ -131,11 +136,12 @@ def fingerprint_key(hand: str, scoop: str | None, obj: str, seed: int) -> str:
     return f"{hand}/{scoop}/{obj}/{seed}"
 
 
-def rollout_fingerprints(cases=None) -> dict[str, list]:
+def rollout_fingerprints(cases=None, solver: SolverSettings | None = None) -> dict[str, list]:
     """Run scripted episodes and hash each one.
 
     Args:
         cases: ``(hand, scoop, object, seed)`` tuples (default :func:`fingerprint_cases`).
+        solver: physics settings (default: the env's).
 
     Returns:
         ``"hand/scoop/object/seed" -> [hash, control steps, is_success, failure_reason]``. Equal hashes mean
@@ -150,7 +156,7 @@ def rollout_fingerprints(cases=None) -> dict[str, list]:
     out: dict[str, list] = {}
     try:
         for hand, scoop, obj, seed in cases:
-            env = envs.get(hand) or envs.setdefault(hand, ScoopGraspEnv(hand=hand, object=obj))
+            env = envs.get(hand) or envs.setdefault(hand, ScoopGraspEnv(hand=hand, object=obj, solver=solver))
             obs, info = env.reset(seed=seed, options={"scoop": scoop, "object": obj, "wall_angle": None})
             controller = ScoopGraspController(env.control_dt)
             digest = hashlib.sha256(obs.tobytes())

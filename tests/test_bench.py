@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from scoop_gym import bench
+from scoop_gym.sim.bullet import SolverSettings
 
 
 def test_grasp_overhead_compares_the_same_physics():
     # The raw replay must end where the env's trial ended (bench_grasp_overhead raises otherwise): reading the
     # state each control step does not change the physics, so the ratio compares like with like.
     r = bench.bench_grasp_overhead("ssg", "OS", repeats=1)
-    assert r["control_steps"] > 50 and r["physics_steps"] == r["control_steps"] * 6
+    assert r["control_steps"] > 50 and r["physics_steps"] == r["control_steps"] * SolverSettings().substeps
     assert r["env_seconds"] > 0 and r["raw_seconds"] > 0
     assert r["overhead_ratio"] == r["env_seconds"] / r["raw_seconds"]
 

@@ -43,7 +43,7 @@ def test_evaluate_writes_json_rows(tmp_path, capsys):
 
 def test_evaluate_runs_at_the_physics_rate_asked(tmp_path, capsys, monkeypatch):
     import scoop_gym.trials as trials
-    from scoop_gym.sim.bullet import SolverSettings
+    from scoop_gym.sim.bullet import PHYSICS_V1, SolverSettings
 
     seen = []
     real = trials.run_one
@@ -53,8 +53,11 @@ def test_evaluate_runs_at_the_physics_rate_asked(tmp_path, capsys, monkeypatch):
     assert main([*args, "--hz", "480", "--out", str(tmp_path / "480" / "results.json")]) == 0
     assert seen == [SolverSettings(1.0 / 480, 50, 12)]
     assert "at 480 Hz, 50 iterations" in capsys.readouterr().out
-    assert main([*args, "--out", str(tmp_path / "240" / "results.json")]) == 0
-    assert seen[-1] is None  # the default: trial keys of existing logs unchanged
+    assert main([*args, "--out", str(tmp_path / "default" / "results.json")]) == 0
+    assert seen[-1] is None  # the env's own settings
+    assert main([*args, "--hz", "240", "--cone-friction", "--out", str(tmp_path / "v1" / "results.json")]) == 0
+    assert seen[-1] == PHYSICS_V1  # the physics of the figures measured before version 2
+    assert "at 240 Hz, 50 iterations, friction cone" in capsys.readouterr().out
 
 
 def test_unknown_scoop_exits_2_with_one_line(tmp_path):

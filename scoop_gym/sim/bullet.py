@@ -22,15 +22,29 @@ from pybullet_utils.bullet_client import BulletClient
 class SolverSettings:
     """Physics integration settings.
 
+    The defaults are physics version 2 (``scoop_gym.validation.PHYSICS_VERSION``): 360 Hz with a friction
+    pyramid, whose trial outcomes agree 98.6 % with a 4× finer step (docs/results.md). Version 1, behind
+    the figures measured before it, was 240 Hz with PyBullet's friction cone (:data:`PHYSICS_V1`).
+
     Attributes:
         time_step: physics step, s.
         solver_iterations: sequential-impulse iterations per step.
         substeps: physics steps per control step (control rate = 1 / (time_step * substeps)).
+        cone_friction: PyBullet's friction cone (one row along the sliding direction, the force kept inside
+            the cone) instead of a friction pyramid (two independent tangential rows, each up to μ·N, as
+            MuJoCo's default pyramid). The pyramid converges in fewer iterations (docs/modelling.md).
     """
 
-    time_step: float = 1.0 / 240.0
+    time_step: float = 1.0 / 360.0
     solver_iterations: int = 50
-    substeps: int = 6
+    substeps: int = 9
+    cone_friction: bool = False
+
+    @property
+    def label(self) -> str:
+        """A short description, e.g. ``"360 Hz, 50 iterations, friction pyramid"``."""
+        friction = "cone" if self.cone_friction else "pyramid"
+        return f"{round(1.0 / self.time_step)} Hz, {self.solver_iterations} iterations, friction {friction}"
 
     @property
     def control_dt(self) -> float:
@@ -40,7 +54,13 @@ class SolverSettings:
     def refined(self, factor: int) -> SolverSettings:
         """The same control rate and solver iterations per step with a ``factor``-times finer
         physics step: the reference that outcomes must agree with (docs/results.md)."""
-        return SolverSettings(self.time_step / factor, self.solver_iterations, self.substeps * factor)
+        return SolverSettings(self.time_step / factor, self.solver_iterations, self.substeps * factor,
+                              self.cone_friction)
+
+
+PHYSICS_V1 = SolverSettings(time_step=1.0 / 240.0, substeps=6, cone_friction=True)
+"""Physics version 1: the settings of every figure measured before version 2 (its rollouts are fingerprinted in
+docs/fingerprints/rollouts-v1.json)."""
 
 
 def _connect(gui: bool) -> BulletClient:
@@ -88,6 +108,7 @@ class Sim:
             numSolverIterations=s.solver_iterations,
             numSubSteps=0,
             deterministicOverlappingPairs=1,
+            enableConeFriction=int(s.cone_friction),
         )
         pb.setGravity(0.0, 0.0, -9.81)
         self.bodies.clear()
