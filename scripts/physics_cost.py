@@ -10,10 +10,11 @@ every ``stepSimulation`` inside ``env.step``:
 * PyBullet's ``solverResidualThreshold`` at 1e-6, 1e-5, 1e-4 and 1e-3;
 * the pads' rolling and spinning friction switched off;
 * table, wall and object as maximal-coordinate rigid bodies (both hands);
+* PyBullet's friction cone, as in physics version 1, instead of the pyramid (both hands);
 * the MLCP solver with PGS and with Dantzig instead of sequential impulse.
 
 The variants patch the scene for this run only; none is what the env does. Prints µs per physics step
-and successes per variant. About 3 minutes.
+and successes per variant. About a minute.
 """
 
 from __future__ import annotations
@@ -100,7 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     variants += [("pads without rolling/spinning friction", "ssg", "OS", {"after_reset": _no_pad_friction})]
     for hand, scoop in (("ssg", "OS"), ("softhand", "2B")):
         variants += [(f"{hand} multibody scene (default)", hand, scoop, {}),
-                     (f"{hand} maximal-coordinate scene", hand, scoop, {"maximal": True})]
+                     (f"{hand} maximal-coordinate scene", hand, scoop, {"maximal": True}),
+                     (f"{hand} friction cone (version 1's)", hand, scoop,
+                      {"after_reset": _engine(enableConeFriction=1)})]
     variants += [(f"MLCP {name}", "ssg", "OS", {"after_reset": _engine(constraintSolverType=kind)})
                  for name, kind in (("PGS", pybullet.CONSTRAINT_SOLVER_LCP_PGS),
                                     ("Dantzig", pybullet.CONSTRAINT_SOLVER_LCP_DANTZIG))]

@@ -1,39 +1,49 @@
 """How sensitive are trial outcomes to a meaningless change of the solver? (docs/results.md, solver settings)
 
     python scripts/solver_sensitivity.py --workers 2 --out runs/solver-sensitivity.json
+    python scripts/solver_sensitivity.py --workers 2 --physics 1     # the same study of physics version 1
 
 Runs the solver study's 140 trials (``scoop_gym.validation.AGREEMENT_CONDITIONS`` × ``AGREEMENT_OBJECTS`` ×
-2 wall angles) at 240 Hz with 49, 50 and 51 solver iterations, at 480 Hz with 50, and at 960 Hz with 50
-and 51, then prints the trial-by-trial agreement of the pairs. One iteration more or less has no
-physical meaning: the agreement of such a pair is the noise floor that any comparison of settings sits
-on. ``--pgs`` adds 240 and 960 Hz with PyBullet's MLCP solver (PGS) instead of sequential impulse.
-About 7 minutes on 2 workers (9 with ``--pgs``).
+2 wall angles) at the env's settings (physics version 2: 360 Hz, 50 iterations) and with one iteration
+more and one fewer, then at the 4× finer step with 50 and 51, and prints the trial-by-trial agreement
+of the pairs. One iteration more or less has no physical meaning: the agreement of such a pair is the
+noise floor that any comparison of settings sits on. ``--pgs`` adds the settings and their reference
+with PyBullet's MLCP solver (PGS) instead of sequential impulse. About 8 minutes on 2 workers at
+version 2 (10 with ``--pgs``), 7 at version 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
 
-from scoop_gym.sim.bullet import SolverSettings
+from scoop_gym.sim.bullet import PHYSICS_V1, SolverSettings
 from scoop_gym.trials import run_trials
-from scoop_gym.validation import AGREEMENT_CONDITIONS, AGREEMENT_OBJECTS
+from scoop_gym.validation import AGREEMENT_CONDITIONS, AGREEMENT_OBJECTS, PHYSICS_VERSION
 
-RUNS = {
-    "240 Hz, 50": SolverSettings(),
-    "240 Hz, 51": SolverSettings(solver_iterations=51),
-    "240 Hz, 49": SolverSettings(solver_iterations=49),
-    "480 Hz, 50": SolverSettings().refined(2),
-    "960 Hz, 50": SolverSettings().refined(4),
-    "960 Hz, 51": SolverSettings(solver_iterations=51).refined(4),
-}
-PAIRS = [("240 Hz, 50", "960 Hz, 50"), ("240 Hz, 50", "240 Hz, 51"), ("240 Hz, 50", "240 Hz, 49"),
-         ("240 Hz, 51", "240 Hz, 49"), ("960 Hz, 50", "960 Hz, 51"), ("240 Hz, 51", "960 Hz, 51"),
-         ("480 Hz, 50", "960 Hz, 50"), ("480 Hz, 50", "960 Hz, 51")]
-PGS_RUNS = {"240 Hz, 50, PGS": SolverSettings(), "960 Hz, 50, PGS": SolverSettings().refined(4)}
-PGS_PAIRS = [("240 Hz, 50, PGS", "960 Hz, 50, PGS"), ("240 Hz, 50, PGS", "960 Hz, 50")]
+
+def _name(settings: SolverSettings, suffix: str = "") -> str:
+    return f"{round(1.0 / settings.time_step)} Hz, {settings.solver_iterations}{suffix}"
+
+
+def study(base: SolverSettings) -> tuple[dict[str, SolverSettings], list[tuple[str, str]]]:
+    """The runs (name -> settings) and the compared pairs of the study around ``base``."""
+    n = base.solver_iterations
+    more, fewer = (dataclasses.replace(base, solver_iterations=n + k) for k in (1, -1))
+    ref, ref_more = base.refined(4), more.refined(4)
+    runs = {_name(s): s for s in (base, more, fewer, ref, ref_more)}
+    b, m, f, r, rm = runs
+    return runs, [(b, r), (b, m), (b, f), (m, f), (r, rm), (m, rm)]
+
+
+def pgs_study(base: SolverSettings) -> tuple[dict[str, SolverSettings], list[tuple[str, str]]]:
+    """The MLCP-PGS runs (the settings and their 4x finer reference) and their pairs."""
+    runs = {_name(base, ", PGS"): base, _name(base.refined(4), ", PGS"): base.refined(4)}
+    b, r = runs
+    return runs, [(b, r), (b, _name(base.refined(4)))]
 
 
 def _use_pgs() -> None:
@@ -56,14 +66,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", default=None, help="also write the outcomes and agreements (JSON)")
     parser.add_argument("--pgs", action="store_true", help="also run PyBullet's MLCP solver (PGS), last")
+    parser.add_argument("--physics", type=int, choices=(1, PHYSICS_VERSION), default=PHYSICS_VERSION,
+                        help=f"physics version whose settings are studied (default: {PHYSICS_VERSION}, the env's)")
     args = parser.parse_args(argv)
+    base = PHYSICS_V1 if args.physics == 1 else SolverSettings()
     success: dict[str, list[bool]] = {}
-    runs, pairs = dict(RUNS), list(PAIRS)
+    runs, pairs = study(base)
+    pgs_runs: dict[str, SolverSettings] = {}
     if args.pgs:
-        runs.update(PGS_RUNS)
-        pairs += PGS_PAIRS
+        pgs_runs, pgs_pairs = pgs_study(base)
+        runs.update(pgs_runs)
+        pairs += pgs_pairs
     for name, solver in runs.items():
-        if name in PGS_RUNS and not any(n in PGS_RUNS for n in success):
+        if name in pgs_runs and not any(n in pgs_runs for n in success):
             _use_pgs()  # after every sequential-impulse run
         start = time.perf_counter()
         outcomes = []

@@ -34,9 +34,12 @@ def test_softhand_needs_a_scoop_against_the_wall(obj):
     assert _rate("softhand", "2B", obj) >= 0.6
 
 
-def test_softhand_large_box_needs_a_long_scoop():
-    """The 120 x 160 x 70 mm box lying against the wall: no scoop fails, a 90 mm scoop lifts it."""
+def test_softhand_large_box_needs_a_scoop_that_reaches_under_it():
+    """The 120 x 160 x 70 mm box lying against the wall: no scoop fails, the 45 mm 2A does not fit
+    between box and wall, the 65 mm 2C and a 90 mm scoop lift it."""
     assert _rate("softhand", "none", "large_box") <= 0.2
+    assert _rate("softhand", "2A", "large_box") <= 0.2
+    assert _rate("softhand", "2C", "large_box") >= 0.6
     assert _rate("softhand", [("long", LONG_SCOOP)], "large_box") >= 0.6
 
 
