@@ -30,9 +30,10 @@ class SolverSettings:
         time_step: physics step, s.
         solver_iterations: sequential-impulse iterations per step.
         substeps: physics steps per control step (control rate = 1 / (time_step * substeps)).
-        cone_friction: PyBullet's friction cone (one row along the sliding direction, the force kept inside
-            the cone) instead of a friction pyramid (two independent tangential rows, each up to μ·N, as
-            MuJoCo's default pyramid). The pyramid converges in fewer iterations (docs/modelling.md).
+        cone_friction: PyBullet's implicit friction cone (a contact's two tangential rows solved together and
+            clipped to |F_t| ≤ μ·N) instead of a friction pyramid (each row clamped to ±μ·N on its own, so
+            |F_t| reaches √2·μ·N diagonally; PhysX's and MuJoCo's default). With the pyramid, outcomes
+            converge at a coarser step (docs/modelling.md).
     """
 
     time_step: float = 1.0 / 360.0
