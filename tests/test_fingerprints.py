@@ -39,7 +39,7 @@ def test_the_recorded_fingerprints_are_of_this_physics_version():
 def test_trial_logs_of_physics_version_1_are_run_again_not_reused():
     # The key this trial had under version 1 (the logs written then): a resume at version 2 must not match it.
     spec = trials.TrialSpec("ssg", "OS", None, get_object("tea_box"), 3, 0.4, None)
-    assert PHYSICS_VERSION == 2 and spec.key() != "f1b7d2d319521a06e186"
+    assert PHYSICS_VERSION >= 2 and spec.key() != "f1b7d2d319521a06e186"
 
 
 @pytest.mark.parametrize(("recorded_file", "version", "solver"), [(RECORDED, PHYSICS_VERSION, None),
