@@ -258,9 +258,10 @@ def format_report(result: dict) -> str:
              f"mode: {'quick' if result['quick'] else 'full'}"]
     physics = result.get("physics")
     if physics is not None:
-        friction = "cone" if physics.get("cone_friction", True) else "pyramid"  # files before v2: cone
-        lines.append(f"physics: {1.0 / physics['time_step']:.0f} Hz, {physics['solver_iterations']} solver iterations, "
-                     f"{physics['substeps']} physics steps per control step, friction {friction}")
+        from scoop_gym.sim.bullet import SolverSettings
+
+        settings = SolverSettings(**{"cone_friction": True, **physics})  # files from before version 2: the cone
+        lines.append(f"physics: {settings.label}, {settings.substeps} physics steps per control step")
     lines += ["", "(a) scripted trials, one process:"]
     for r in result["trials"]:
         lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['trials_per_s_per_core']:6.2f} trials/s/core "

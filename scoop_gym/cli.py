@@ -170,7 +170,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     solver = _solver_from_args(args)
     if solver == SolverSettings():
-        solver = None  # the env's own settings: trial keys (and so the logs of earlier runs) stay as they were
+        solver = None  # the env's own settings: the same trial keys as every run that passes no solver
     outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
                           gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log,
                           backend=args.backend, address=args.address, solver=solver)
@@ -741,8 +741,6 @@ def _solver_from_args(args: argparse.Namespace):
         raise ValueError(f"--hz must be a multiple of the {control_hz} Hz control rate, got {hz}")
     iterations = default.solver_iterations if args.iterations is None else args.iterations
     _check_positive("--iterations", iterations)
-    if args.hz is None and args.iterations is None and not args.cone_friction:
-        return default
     return SolverSettings(1.0 / hz, iterations, hz // control_hz, args.cone_friction)
 
 

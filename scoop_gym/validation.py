@@ -44,6 +44,19 @@ AGREEMENT_CONDITIONS = {
 AGREEMENT_OBJECTS = "foam_ball,wooden_ball,drink_can,tea_box,coffee_mug,plush_toy,pringles_standing"
 
 
+def study_outcomes(settings: SolverSettings | None, trials: int = 1, wall_angles=(0.4, 2.0),
+                   workers: int | None = None, progress: bool = False) -> list:
+    """The solver study's trials (:data:`AGREEMENT_CONDITIONS` × :data:`AGREEMENT_OBJECTS` × ``wall_angles`` ×
+    ``trials`` seeds) run at ``settings``, in a fixed order, so that two runs compare trial by trial."""
+    from scoop_gym.trials import run_trials
+
+    outcomes = []
+    for hand, scoops in AGREEMENT_CONDITIONS.items():
+        outcomes += run_trials(hand, scoops, AGREEMENT_OBJECTS, trials=trials, seed=0, wall_angles=list(wall_angles),
+                               workers=workers, progress=progress, solver=settings)
+    return outcomes
+
+
 def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, trials: int = 1,
                      wall_angles=(0.4, 2.0), workers: int | None = None, progress: bool = False) -> dict:
     """Outcome agreement between ``settings`` and a ``factor``-times finer reference.
@@ -61,19 +74,12 @@ def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, tr
         "seconds", "reference_seconds", "disagreements": [...]}``; agreement is the fraction of
         trials with the same success flag, seconds the wall time of each run.
     """
-    from scoop_gym.trials import run_trials
-
     settings = settings or SolverSettings()
     reference = settings.refined(factor)
     results, seconds = {}, {}
     for name, solver in (("settings", settings), ("reference", reference)):
         start = time.perf_counter()
-        outcomes = []
-        for hand, scoops in AGREEMENT_CONDITIONS.items():
-            outcomes += run_trials(hand, scoops, AGREEMENT_OBJECTS, trials=trials, seed=0,
-                                   wall_angles=list(wall_angles), workers=workers, progress=progress,
-                                   solver=solver)
-        results[name] = outcomes
+        results[name] = study_outcomes(solver, trials, wall_angles, workers, progress)
         seconds[name] = time.perf_counter() - start
     pairs = list(zip(results["settings"], results["reference"], strict=True))
     same = [a.success == b.success for a, b in pairs]

@@ -3,13 +3,13 @@
     python scripts/solver_sensitivity.py --workers 2 --out runs/solver-sensitivity.json
     python scripts/solver_sensitivity.py --workers 2 --physics 1     # the same study of physics version 1
 
-Runs the solver study's 140 trials (``scoop_gym.validation.AGREEMENT_CONDITIONS`` × ``AGREEMENT_OBJECTS`` ×
-2 wall angles) at the env's settings (physics version 2: 360 Hz, 50 iterations) and with one iteration
-more and one fewer, then at the 4× finer step with 50 and 51, and prints the trial-by-trial agreement
-of the pairs. One iteration more or less has no physical meaning: the agreement of such a pair is the
-noise floor that any comparison of settings sits on. ``--pgs`` adds the settings and their reference
-with PyBullet's MLCP solver (PGS) instead of sequential impulse. About 8 minutes on 2 workers at
-version 2 (10 with ``--pgs``), 7 at version 1.
+Runs the solver study's 140 trials (``scoop_gym.validation.study_outcomes``: both hands' catalogs and no
+scoop × 7 training objects × 2 wall angles) at the env's settings (physics version 2: 360 Hz, 50
+iterations), with one iteration more and one fewer, then at the 4× finer step with 50 and 51, and
+prints the trial-by-trial agreement of the pairs. One iteration more or less has no physical meaning:
+the agreement of such a pair is the noise floor that any comparison of settings sits on. ``--pgs`` adds
+the settings and their reference with PyBullet's MLCP solver (PGS) instead of sequential impulse. About
+8 minutes on 2 workers at version 2 (10 with ``--pgs``), 7 at version 1.
 """
 
 from __future__ import annotations
@@ -21,8 +21,7 @@ import sys
 import time
 
 from scoop_gym.sim.bullet import PHYSICS_V1, SolverSettings
-from scoop_gym.trials import run_trials
-from scoop_gym.validation import AGREEMENT_CONDITIONS, AGREEMENT_OBJECTS, PHYSICS_VERSION
+from scoop_gym.validation import PHYSICS_VERSION, study_outcomes
 
 
 def _name(settings: SolverSettings, suffix: str = "") -> str:
@@ -81,10 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         if name in pgs_runs and not any(n in pgs_runs for n in success):
             _use_pgs()  # after every sequential-impulse run
         start = time.perf_counter()
-        outcomes = []
-        for hand, scoops in AGREEMENT_CONDITIONS.items():
-            outcomes += run_trials(hand, scoops, AGREEMENT_OBJECTS, trials=1, seed=0, wall_angles=[0.4, 2.0],
-                                   workers=args.workers, solver=solver)
+        outcomes = study_outcomes(solver, workers=args.workers)
         success[name] = [o.success for o in outcomes]
         print(f"{name}: {sum(success[name])} of {len(outcomes)} succeed ({time.perf_counter() - start:.0f} s)")
     rows = []

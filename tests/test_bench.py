@@ -26,3 +26,15 @@ def test_report_lists_both_overhead_measures():
     text = bench.format_report(result)
     assert "hand holding still" in text and "one scripted grasp" in text
     assert "+25.0%" in text and "+9.0%" in text
+
+
+def test_report_names_the_physics_of_the_run():
+    trial = {"hand": "ssg", "scoop": "OS", "trials_per_s_per_core": 3.0, "ms_per_trial": 333.0,
+             "control_steps_per_trial": 140.0, "successes": 2, "trials": 2}
+    base = {"machine": {"cpu": "cpu", "cores": 1, "python": "3", "pybullet": "3"}, "quick": True,
+            "trials": [trial], "env_overhead": [], "grasp_overhead": [], "pool": None}
+    now = bench.format_report({**base, "physics": vars(SolverSettings())})
+    assert "physics: 360 Hz, 50 iterations, friction pyramid, 9 physics steps per control step" in now
+    # A result file written before physics version 2 has no friction field: it ran with the cone.
+    old = {"time_step": 1 / 240, "solver_iterations": 50, "substeps": 6}
+    assert "240 Hz, 50 iterations, friction cone, 6 physics" in bench.format_report({**base, "physics": old})

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pybullet
 import pytest
 
-from scoop_gym.sim.bullet import Sim, SolverSettings
+from scoop_gym.sim.bullet import PHYSICS_V1, Sim, SolverSettings
 
 
 def _ball(sim: Sim, name: str, z: float) -> int:
@@ -64,6 +66,33 @@ def test_refined_settings_keep_the_control_rate():
     r = s.refined(4)
     assert r.time_step == pytest.approx(s.time_step / 4) and r.control_dt == pytest.approx(s.control_dt)
     assert r.solver_iterations == s.solver_iterations
+    assert r.cone_friction == s.cone_friction and PHYSICS_V1.refined(4).cone_friction
+
+
+def _scripted_observations(solver: SolverSettings) -> np.ndarray:
+    from scoop_gym.control.scripted import ScoopGraspController
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+
+    env = ScoopGraspEnv(hand="ssg", scoop="OS", object="tea_box", wall_angle=0.4, solver=solver)
+    try:
+        obs, _ = env.reset(seed=0)
+        controller, seen = ScoopGraspController(env.control_dt), [obs]
+        while True:
+            obs, _, terminated, truncated, _ = env.step(controller(obs))
+            seen.append(obs)
+            if terminated or truncated:
+                return np.array(seen)
+    finally:
+        env.close()
+
+
+def test_the_friction_model_reaches_the_engine():
+    # Same step, same seed, only the friction model differs: a grasp's contacts must feel it (on any machine;
+    # the fingerprint tests check the exact rollouts only where they were recorded).
+    cone = _scripted_observations(PHYSICS_V1)
+    pyramid = _scripted_observations(dataclasses.replace(PHYSICS_V1, cone_friction=False))
+    assert cone.shape != pyramid.shape or not np.array_equal(cone, pyramid)
+    assert np.array_equal(cone, _scripted_observations(PHYSICS_V1))  # and the difference is not noise
 
 
 def test_close_twice_is_safe_and_use_after_close_raises():
