@@ -9,6 +9,8 @@ from scoop_gym.agents.experiments import experiments as ex
 from scoop_gym.agents.experiments.no_scoop import PoseSearchSettings, candidate_poses, optimize_pose
 from scoop_gym.agents.selector.data import load_dataset
 
+from scoop_gym.control.pose_grasp import grasp_centre, hand_footprint, hand_rotation_w, pose_for_object_at
+from scoop_gym.hands import get_hand
 from scoop_gym.objects import get_object
 from scoop_gym.trials import read_log
 
@@ -64,13 +66,42 @@ def test_exp2_selected_against_the_original_scoop(ssg):
 
 
 def test_pose_candidates_are_seeded_and_start_centred():
-    obj = get_object("foam_ball")
-    (a, _), (b, _) = candidate_poses(obj, 6, seed=0), candidate_poses(obj, 6, seed=0)
-    assert a == b and a[0].x == a[0].y == a[0].yaw == 0.0 and a[1].yaw == pytest.approx(np.pi / 2)
-    assert candidate_poses(obj, 6, seed=1)[0][2:] != a[2:]
+    obj, hand = get_object("foam_ball"), get_hand("softhand")
+    (a, _), (b, _) = candidate_poses(hand, obj, 6, seed=0), candidate_poses(hand, obj, 6, seed=0)
+    centre = grasp_centre(hand)
+    assert a == b and a[:2] == [pose_for_object_at(centre, 0.0, 0.0), pose_for_object_at(centre, 0.0, np.pi / 2)]
+    assert candidate_poses(hand, obj, 6, seed=1)[0][2:] != a[2:]
     # Screening: only poses the test accepts come back, and the rejected draws are counted.
-    kept, rejected = candidate_poses(obj, 6, seed=0, accept=lambda pose: pose.x < -0.01)
+    kept, rejected = candidate_poses(hand, obj, 6, seed=0, accept=lambda pose: pose.x < -0.01)
     assert len(kept) == 6 and all(p.x < -0.01 for p in kept) and rejected >= 2  # the centred poses too
+
+
+def test_pose_for_object_at_puts_the_object_there():
+    pose = pose_for_object_at((-0.10, 0.02), 0.01, 0.7)
+    centre = np.array([0.3, -0.2, 0.0])
+    in_hand = hand_rotation_w(pose.yaw).T @ (centre - pose.target_w(centre, 0.05))
+    # The palm 10 mm above the 50 mm object's top: 60 mm above the centre given at z = 0 (z_H points down).
+    assert in_hand == pytest.approx([-0.10, 0.02, 0.06]) and pose.z == 0.01
+
+
+def test_the_softhands_grasp_centre_lies_under_its_fingers():
+    # Fingertips and thumb tip meet about 71 mm from {H} toward the fingers, midway across the palm; the SSG's
+    # two fingertips close in front of its palm.
+    x, y = grasp_centre(get_hand("softhand"))
+    assert -0.080 < x < -0.064 and abs(y) < 0.01  # beyond the finger bases (−64 … −71 mm)
+    x, y = grasp_centre(get_hand("ssg"))
+    assert -0.06 < x < 0.02 and abs(y) < 1e-9
+
+
+def test_pose_candidates_put_the_object_anywhere_under_the_open_hand():
+    # The SoftHand's fingers span 64–154 mm from {H}: the draws must reach under them, not only under the palm.
+    hand = get_hand("softhand")
+    (x_lo, x_hi), (y_lo, y_hi) = hand_footprint(hand)
+    assert x_lo < -0.15 and x_hi == pytest.approx(0.030) and y_hi > 0.10  # fingertips, heel, open thumb
+    poses, _ = candidate_poses(hand, get_object("foam_ball"), 200, seed=0)
+    under = np.array([(hand_rotation_w(p.yaw).T @ -np.array([p.x, p.y, 0.0]))[:2] for p in poses[2:]])
+    assert np.all((under >= [x_lo, y_lo]) & (under <= [x_hi, y_hi]))
+    assert np.mean(under[:, 0] < -0.064) > 0.4  # beyond the finger bases
 
 
 def test_exp3_optimizes_a_pose_and_resumes(tmp_path, monkeypatch):
@@ -101,7 +132,7 @@ def test_pose_search_discards_poses_in_the_wall(monkeypatch):
     from scoop_gym.control.pose_grasp import HandPose
 
     monkeypatch.setattr(no_scoop, "candidate_poses",
-                        lambda obj, count, seed, accept=None: ([HandPose(0.15, 0.0, 0.0, 0.0),
+                        lambda spec, obj, count, seed, accept=None: ([HandPose(0.15, 0.0, 0.0, 0.0),
                                                                 HandPose(-0.02, 0.0, 0.01, 0.0)], 0))
     [res] = optimize_pose("softhand", [get_object("large_box")],
                           PoseSearchSettings(scenes=1, candidates=2, trials=1, finalists=2, extra_trials=0))

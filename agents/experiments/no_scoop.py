@@ -8,7 +8,8 @@ trials it is judged on. A pose that puts the open hand into the wall in a scene 
 than :data:`SCREEN_MARGIN` from the wall in any search scene is rejected before any trial (the
 margin covers the trials' redraws of gap and yaw), and a candidate that still meets the wall in a
 trial is discarded. The search is a seeded random search in two rounds: ``candidates`` poses (the
-centred pose, turned 0 and 90°, first, where they clear the wall) on ``trials`` trials each, then
+object under the hand's grasp centre, the hand turned 0 and 90°, first, where they clear the wall; then the
+object anywhere under the open hand) on ``trials`` trials each, then
 the best ``finalists`` on ``extra_trials`` more; the best rate over all its trials wins (ties: the
 earlier candidate).
 """
@@ -21,8 +22,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scoop_gym.control.pose_grasp import POSE_BOUNDS, HandPose, wall_clearance
+from scoop_gym.control.pose_grasp import (
+    POSE_BOUNDS,
+    HandPose,
+    grasp_centre,
+    hand_footprint,
+    pose_for_object_at,
+    wall_clearance,
+)
 from scoop_gym.hands import get_hand
+from scoop_gym.hands.base import HandSpec
 from scoop_gym.objects import ObjectSpec
 from scoop_gym.trials import TrialSpec, run_specs
 
@@ -44,6 +53,7 @@ class PoseSearchSettings:
     finalists: int = 4
     extra_trials: int = 6
     seed: int = 0
+    gap: float | None = None  # m: object-to-wall distance of the search scenes; None: the scenes' own (6–16 mm)
 
     def check(self) -> None:
         for name in ("scenes", "candidates", "trials", "finalists"):
@@ -51,6 +61,8 @@ class PoseSearchSettings:
                 raise ValueError(f"pose search: {name} must be >= 1, got {getattr(self, name)}")
         if self.extra_trials < 0:
             raise ValueError(f"pose search: extra_trials must be >= 0, got {self.extra_trials}")
+        if self.gap is not None and not 0.0 <= self.gap <= 0.1:
+            raise ValueError(f"pose search: gap must be in [0, 0.1] m or None, got {self.gap}")
 
 
 @dataclass(frozen=True)
@@ -69,13 +81,18 @@ class PoseSearchResult:
                 "trials": self.trials, "candidates": self.candidates, "discarded": self.discarded}
 
 
-def candidate_poses(obj: ObjectSpec, count: int, seed: int, accept=None) -> tuple[list[HandPose], int]:
-    """``count`` poses that ``accept(pose)`` (default: all): the centred top grasp (turned 0 and 90°), then
-    uniform draws in :data:`POSE_BOUNDS`. Returns the poses and the number of rejected draws."""
+def candidate_poses(spec: HandSpec, obj: ObjectSpec, count: int, seed: int,
+                    accept=None) -> tuple[list[HandPose], int]:
+    """``count`` poses of hand ``spec`` that ``accept(pose)`` (default: all): the object under the hand's grasp
+    centre (:func:`grasp_centre`), the hand turned 0 and 90°, then uniform draws: the object's centre anywhere
+    under the open hand (:func:`hand_footprint`), the height and turn in :data:`POSE_BOUNDS`. Returns the poses
+    and the number of rejected draws."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, name_entropy(obj.name), 7]))
     accept = accept or (lambda pose: True)
+    footprint = hand_footprint(spec)
     poses, rejected = [], 0
-    for pose in (HandPose(0.0, 0.0, 0.0, 0.0), HandPose(0.0, 0.0, 0.0, math.pi / 2))[:count]:
+    centre = grasp_centre(spec)
+    for pose in (pose_for_object_at(centre, 0.0, 0.0), pose_for_object_at(centre, 0.0, math.pi / 2))[:count]:
         if accept(pose):
             poses.append(pose)
         else:
@@ -84,8 +101,9 @@ def candidate_poses(obj: ObjectSpec, count: int, seed: int, accept=None) -> tupl
         if rejected > MAX_DRAWS * count:
             raise ValueError(f"no-scoop pose search: only {len(poses)} of {count} poses for {obj.name} clear the "
                              f"wall by {SCREEN_MARGIN * 1e3:.0f} mm after {rejected} draws")
-        x, y, z, yaw = (rng.uniform(*POSE_BOUNDS[k]) for k in ("x", "y", "z", "yaw"))
-        pose = HandPose(float(x), float(y), float(z), float(yaw))
+        x_h, y_h = (rng.uniform(*span) for span in footprint)
+        z, yaw = (rng.uniform(*POSE_BOUNDS[k]) for k in ("z", "yaw"))
+        pose = pose_for_object_at((x_h, y_h), z, yaw)
         if accept(pose):
             poses.append(pose)
         else:
@@ -93,15 +111,17 @@ def candidate_poses(obj: ObjectSpec, count: int, seed: int, accept=None) -> tupl
     return poses, rejected
 
 
-def scene_geometry(hand: str, scenes) -> list[tuple[np.ndarray, float]]:
-    """Object centre in {W} (m) and object height (m) of each scene's first trial (its seed)."""
+def scene_geometry(hand: str, scenes, gap: float | None = None) -> list[tuple[np.ndarray, float]]:
+    """Object centre in {W} (m) and object height (m) of each scene's first trial (its seed), the object ``gap``
+    (m; None: the scene's own) from the wall."""
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 
     env = ScoopGraspEnv(hand=hand, scoop=None)
     try:
         out = []
         for e in scenes:
-            env.reset(seed=e.seed, options={"object": e.obj, "wall_angle": e.wall_angle, "object_yaw": e.object_yaw})
+            env.reset(seed=e.seed, options={"object": e.obj, "wall_angle": e.wall_angle, "object_yaw": e.object_yaw,
+                                            "gap": gap})
             layout = env.layout
             out.append((layout.to_wall(layout.object_position), float(layout.object_height)))
         return out
@@ -109,13 +129,14 @@ def scene_geometry(hand: str, scenes) -> list[tuple[np.ndarray, float]]:
         env.close()
 
 
-def _specs(hand: str, obj: ObjectSpec, pose: HandPose, scenes, trials: int, first: int) -> list[TrialSpec]:
+def _specs(hand: str, obj: ObjectSpec, pose: HandPose, scenes, trials: int, first: int,
+           gap: float | None) -> list[TrialSpec]:
     """Trials ``first .. first + trials - 1`` of a pose, taking the search scenes in turn."""
     specs = []
     for t in range(first, first + trials):
         scene = scenes[t % len(scenes)]
         specs.append(TrialSpec(hand, NO_SCOOP_POSE, None, obj, scene.seed + t // len(scenes), scene.wall_angle,
-                               None, object_yaw=scene.object_yaw, hand_pose=pose))
+                               gap, object_yaw=scene.object_yaw, hand_pose=pose))
     return specs
 
 
@@ -127,7 +148,7 @@ def optimize_pose(hand: str, objects: Sequence[ObjectSpec], settings: PoseSearch
     scenes = make_entries(objects, settings.scenes, settings.seed + 1000)
     by_object = {o.name: [e for e in scenes if e.obj.name == o.name] for o in objects}
     spec = get_hand(hand)
-    where = dict(zip((e.key for e in scenes), scene_geometry(hand, scenes), strict=True))
+    where = dict(zip((e.key for e in scenes), scene_geometry(hand, scenes, settings.gap), strict=True))
     candidates, rejected = {}, {}
     for o in objects:
         geometry = [where[e.key] for e in by_object[o.name]]
@@ -135,7 +156,8 @@ def optimize_pose(hand: str, objects: Sequence[ObjectSpec], settings: PoseSearch
         def clears(pose, geometry=geometry):
             return all(wall_clearance(spec, pose, c, h) >= SCREEN_MARGIN for c, h in geometry)
 
-        candidates[o.name], rejected[o.name] = candidate_poses(o, settings.candidates, settings.seed, clears)
+        candidates[o.name], rejected[o.name] = candidate_poses(spec, o, settings.candidates, settings.seed,
+                                                               clears)
     wins: dict[tuple[str, int], list[bool]] = {}
     in_wall: dict[tuple[str, int], int] = {}
 
@@ -143,7 +165,7 @@ def optimize_pose(hand: str, objects: Sequence[ObjectSpec], settings: PoseSearch
         specs, owners = [], []
         for name, i, trials, first in batch:
             obj = next(o for o in objects if o.name == name)
-            new = _specs(hand, obj, candidates[name][i], by_object[name], trials, first)
+            new = _specs(hand, obj, candidates[name][i], by_object[name], trials, first, settings.gap)
             specs += new
             owners += [(name, i)] * len(new)
         for owner, outcome in zip(owners, run_specs(specs, workers=workers, progress=progress, desc=desc),
@@ -175,10 +197,11 @@ def optimize_pose(hand: str, objects: Sequence[ObjectSpec], settings: PoseSearch
 
 
 def pose_trials(hand: str, poses: dict[str, HandPose], scenes: Sequence[dict], objects: dict[str, ObjectSpec],
-                trials: int) -> list[TrialSpec]:
+                trials: int, gap: float | None = None) -> list[TrialSpec]:
     """No-scoop trials from each object's pose on dataset scenes (rows of ``entries.jsonl``): trial ``t`` of a
-    scene is seeded ``seed + t``, as ``collect`` seeds the scoops' trials of that scene."""
+    scene is seeded ``seed + t``, as ``collect`` seeds the scoops' trials of that scene; the object ``gap`` (m)
+    from the wall, None: the scene's randomized gap."""
     return [TrialSpec(hand, NO_SCOOP_POSE, None, objects[row["object"]], int(row["seed"]) + t,
-                      float(row["wall_angle"]), None, object_yaw=float(row["object_yaw"]),
+                      float(row["wall_angle"]), gap, object_yaw=float(row["object_yaw"]),
                       hand_pose=poses[row["object"]])
             for row in scenes for t in range(trials)]

@@ -26,8 +26,10 @@ from scoop_gym.control.signals import Signals
 from scoop_gym.hands.base import HandSpec
 from scoop_gym.hands.kinematics import finger_chains
 
-# Search ranges of the pose (see HandPose), SI units.
-POSE_BOUNDS = {"x": (-0.06, 0.06), "y": (-0.05, 0.05), "z": (-0.02, 0.05), "yaw": (-math.pi, math.pi)}
+# Search ranges of the pose's height and turn (see HandPose), SI units. Where the object lies under the hand is
+# drawn over the open hand's footprint (:func:`hand_footprint`), not in a fixed box: with {H} 30 mm from the
+# SoftHand's heel its fingers span 64–154 mm from {H}, beyond any fixed box around {H} of the size of a palm.
+POSE_BOUNDS = {"z": (-0.02, 0.05), "yaw": (-math.pi, math.pi)}
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,41 @@ def hand_rotation_w(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     down = np.diag([1.0, -1.0, -1.0])  # a half turn about x: z_H points down
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ down
+
+
+def hand_footprint(spec: HandSpec) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The open hand's extent in the palm plane: ``((x_min, x_max), (y_min, y_max))`` in {H}, m.
+
+    The palm box and the open fingers' centre lines widened by their half thickness: every place under the
+    open hand where an object's centre could sit.
+    """
+    points, radii = hand_points(spec)
+    lo, hi = points[:, :2] - radii[:, None], points[:, :2] + radii[:, None]
+    return (float(lo[:, 0].min()), float(hi[:, 0].max())), (float(lo[:, 1].min()), float(hi[:, 1].max()))
+
+
+def grasp_centre(spec: HandSpec) -> tuple[float, float]:
+    """Where the hand closes on an object: the centroid of its fingertips at half closure, in the palm plane,
+    ``(x_H, y_H)``, m.
+
+    Physical reason: the fingers and the thumb meet about there (on the SoftHand the thumb tip reaches the index
+    tip near σ = 0.5), so an object centred under it is enclosed; {H} itself is the scoop's reference, 30 mm
+    from the SoftHand's heel, not the centre of its power grasp.
+    """
+    tips = []
+    for finger, chain in zip(spec.fingers, finger_chains(spec), strict=True):
+        q = np.clip(0.5 * chain.closed, [j.lower for j in finger.joints], [j.upper for j in finger.joints])
+        origins, rotations = chain.link_frames(q[None])
+        tips.append(origins[0, -1] + rotations[0, -1, :, 2] * chain.lengths[-1])
+    x, y = np.mean(tips, axis=0)[:2]
+    return float(x), float(y)
+
+
+def pose_for_object_at(p_h, z: float, yaw: float) -> HandPose:
+    """The pose that puts the object's centre at ``p_h = (x_H, y_H)`` (m) under a hand turned by ``yaw`` (rad),
+    its palm ``z`` (m) above the object's top."""
+    offset = hand_rotation_w(yaw) @ np.array([p_h[0], p_h[1], 0.0])  # object centre from {H}, in {W}
+    return HandPose(float(-offset[0]), float(-offset[1]), float(z), float(yaw))
 
 
 def wall_clearance(spec: HandSpec, pose: HandPose, object_center_w, object_height: float) -> float:
