@@ -69,3 +69,23 @@ def test_report_names_the_dependency_set_and_whether_it_is_the_lock():
     other = dict(locked, dependencies="bbbbbbbbbbbb")
     assert "not the lock (aaaaaaaaaaaa)" in bench.format_report({**base, "provenance": other})
     assert "dependencies" not in bench.format_report(base)  # a result file from before the lock
+
+
+def test_design_ga_bench_optimizes_the_quality_asked_and_reports_it(monkeypatch):
+    # The GA's cost per pair depends on the index (force_margin solves an LP per design): the figure must be of
+    # the index asked, and say which.
+    import scoop_gym.agents.design.bench as design_bench
+
+    seen = []
+
+    def design_pair(settings, pair):
+        seen.append(settings.quality)
+        return {"seconds": 1.0, "generations": 5, "evaluations": 500}
+
+    monkeypatch.setattr(design_bench, "design_pair", design_pair)
+    row = design_bench.bench_ga("ssg", 2, quality="force_margin")
+    assert seen == ["force_margin"] * 2 and row["quality"] == "force_margin"
+    assert design_bench.bench_ga("ssg", 1)["quality"] == "gii"
+    text = design_bench.format_report({"quality": "force_margin", "evaluator": [], "ga": [row], "pool": []})
+    assert "(e) GA per object-wall pair (force_margin)" in text
+    assert "(gii)" in design_bench.format_report({"evaluator": [], "ga": [row], "pool": []})  # an old result file

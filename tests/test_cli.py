@@ -99,10 +99,11 @@ def test_unknown_scoop_exits_2_with_one_line(tmp_path):
         ["design", "--hand", "ssg", "--objects", "tea_box", "--quality", "volume"],
         ["fidelity", "no/such/run"],
         ["bench", "--what", "speed"],
+        ["bench", "--what", "design", "--quality", "volume"],
     ],
     ids=["hand", "object", "yaml", "trials", "angles", "gap", "hz", "stl-scoop", "stl-none", "stl-hand", "demo",
          "design-optimizer", "design-population", "design-quality", "fidelity-run",
-         "bench-what"],
+         "bench-what", "bench-quality"],
 )
 def test_bad_input_exits_2(args, tmp_path, capsys):
     assert main([*args, "--out", str(tmp_path / "out")]) == 2

@@ -151,12 +151,17 @@ def test_bench_runs_at_the_physics_asked_and_writes_its_figures(tmp_path, monkey
 
     seen = {}
     monkeypatch.setattr(bench, "run", lambda quick, solver: seen.update(trials=(quick, solver)) or {"trials": []})
-    monkeypatch.setattr(design_bench, "run", lambda quick, cores: seen.update(design=quick) or {"ga": []})
+    monkeypatch.setattr(design_bench, "run",
+                        lambda quick, cores, quality: seen.update(design=(quick, quality)) or {"ga": []})
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--hz", "480", "--iterations", "20", "--out", str(out)]) == 0
-    assert seen == {"trials": (True, SolverSettings.from_rate(480, 20)), "design": True}
+    assert seen == {"trials": (True, SolverSettings.from_rate(480, 20)), "design": (True, "gii")}
     assert set(json.loads(out.read_text())) == {"machine", "trials", "design"}
     assert main(["bench", "--what", "trials", "--hz", "100"]) == 2
+    # The design benchmarks run with the quasi-static index asked (force_margin costs an LP per design).
+    seen.clear()
+    assert main(["bench", "--what", "design", "--quality", "force_margin"]) == 0
+    assert seen == {"design": (False, "force_margin")}
 
 
 def test_validate_measures_memory_over_resets_and_asks_for_the_solver_given(tmp_path, monkeypatch, capsys):

@@ -20,7 +20,7 @@ from scoop_gym.grasp import (
     min_singular_value,
     push_capable,
 )
-from scoop_gym.grasp.quality import LIFT_ACCELERATION, STANDARD_GRAVITY
+from scoop_gym.grasp.quality import LIFT_ACCELERATION, STANDARD_GRAVITY, cross3
 
 A = 0.05  # contact radius, m
 ORIGIN = np.zeros(3)
@@ -415,3 +415,12 @@ def test_grasp_context_checks_its_inputs():
         force_margin(*pinch(), ORIGIN, A, GraspContext.uniform(3, 0.5))
     with pytest.raises(ValueError, match="unbounded"):
         force_margin(*pinch(), ORIGIN, A, GraspContext.uniform(2, 0.5))
+
+
+def test_cross3_is_np_cross_to_the_bit():
+    # The evaluator's lever arms and tangents use cross3 for speed; its verdicts must not move by a bit.
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
+    for u, v in ((a, b), (a, b[0]), (a[0], b), (a[0], b[0])):
+        assert cross3(u, v).shape == np.cross(u, v).shape
+        assert cross3(u, v).tobytes() == np.cross(u, v).tobytes()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from scoop_gym.cli.common import add_solver_args, solver_from_args
+from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS
 
 
 def add_commands(sub) -> None:
@@ -15,6 +16,9 @@ def add_commands(sub) -> None:
                    help="comma list: trials (dynamic trials, env overhead, pool) and/or design (quasi-static "
                         "evaluator, GA per pair, design pool) (default: both)")
     add_solver_args(p, "the trial benchmarks")
+    p.add_argument("--quality", default=DEFAULT_QUALITY,
+                   help=f"quasi-static index of the design benchmarks: {', '.join(QUALITY_METRICS)} "
+                        f"(default: {DEFAULT_QUALITY})")
     p.add_argument("--out", default=None, help="also write the figures to this JSON file")
     p.set_defaults(func=cmd_bench)
 
@@ -28,13 +32,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if unknown or not what:
         raise ValueError(f"--what: expected trials and/or design, got {args.what!r}")
     solver = solver_from_args(args)  # checked before anything runs
+    if args.quality not in QUALITY_METRICS:
+        raise ValueError(f"--quality: expected one of {', '.join(QUALITY_METRICS)}, got {args.quality!r}")
     result: dict = {"machine": bench.machine_info()}
     if "trials" in what:
         result.update(bench.run(quick=args.quick, solver=solver))
     if "design" in what:
         from scoop_gym.agents.design import bench as design_bench
 
-        result["design"] = design_bench.run(quick=args.quick, cores=result["machine"]["cores"])
+        result["design"] = design_bench.run(quick=args.quick, cores=result["machine"]["cores"],
+                                            quality=args.quality)
     if args.out:
         atomic_write_json(args.out, result)
         print(f"-> {args.out}")

@@ -57,8 +57,8 @@ class ConvexBody:
         flat = np.ascontiguousarray(p).reshape(-1, 3)
         offset = flat - self.center
         out = np.sqrt(np.einsum("ij,ij->i", offset, offset)) - self.radius
-        near = np.flatnonzero(out <= reach)
-        if len(near):
+        near = out <= reach
+        if near.any():
             values = flat[near] @ self.normals.T
             values += self.offsets
             out[near] = values.max(axis=1)
@@ -77,17 +77,20 @@ class ConvexBody:
         """
         along = self.normals @ direction  # (F,)
         start = origins @ self.normals.T + self.offsets  # (m, F): A p + d
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = -start / along
         entering = along < -1e-12
         leaving = along > 1e-12
-        t_in = np.where(entering, t, -np.inf).max(axis=1)
-        t_out = np.where(leaving, t, np.inf).min(axis=1)
-        parallel_outside = np.any((~entering & ~leaving) & (start > 0), axis=1)
-        return t_in, (t_in <= t_out) & ~parallel_outside
+        parallel = ~entering & ~leaving
+        # Each facet class on its own columns (no division by the parallel facets' ~0, fewer elements).
+        t_in = (-start[:, entering] / along[entering]).max(axis=1, initial=-np.inf)
+        t_out = (-start[:, leaving] / along[leaving]).min(axis=1, initial=np.inf)
+        hit = t_in <= t_out
+        if parallel.any():
+            hit &= ~np.any(start[:, parallel] > 0, axis=1)
+        return t_in, hit
 
     def top_height(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Height of the body's upper surface above points ``xy`` (m, 2), and whether it is above them."""
-        origins = np.column_stack([xy, np.full(len(xy), 1e3)])
+        origins = np.empty((len(xy), 3))
+        origins[:, :2], origins[:, 2] = xy, 1e3
         t, hit = self.ray_entry(origins, np.array([0.0, 0.0, -1.0]))
         return 1e3 - t, hit

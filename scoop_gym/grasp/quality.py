@@ -66,6 +66,19 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return out
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross(a, b)`` of vectors (..., 3), broadcast: the same products and differences in the same order, so
+    the same bits, without ``np.cross``'s axis handling, which costs more than the arithmetic on a few vectors
+    (the quasi-static evaluator calls it thousands of times per design run)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast(a0, b0).shape + (3,))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
+
+
 def _check_inputs(
     points: np.ndarray, normals: np.ndarray | None, center: np.ndarray, char_length: float
 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, float]:
@@ -113,6 +126,11 @@ def grasp_matrix(
         (N).
     """
     p, _, c, L = _check_inputs(points, normals, center, char_length)
+    return _grasp_matrix(p, c, L)
+
+
+def _grasp_matrix(p: np.ndarray, c: np.ndarray, L: float) -> np.ndarray:
+    """:func:`grasp_matrix` of checked inputs."""
     n = len(p)
     blocks = np.empty((n, 6, 3))
     blocks[:, :3, :] = np.eye(3)
@@ -157,9 +175,9 @@ def gii(G: np.ndarray, rtol: float = _RANK_RTOL) -> float:
 def _tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit tangents (n, 3) orthogonal to unit normals ``n`` (n, 3) and to each other."""
     helper = np.where(np.abs(n[:, [0]]) < 0.9, np.array([1.0, 0, 0]), np.array([0, 1.0, 0]))
-    t1 = np.cross(n, helper)
+    t1 = cross3(n, helper)
     t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return t1, np.cross(n, t1)
+    return t1, cross3(n, t1)
 
 
 def _check_mu(mu, n: int) -> np.ndarray:
@@ -548,7 +566,7 @@ def _gated(index: Callable[[np.ndarray], float]) -> Callable[..., float]:
         p, n, c, L, ctx = _push_only_inputs(p, n, c, L, mu, context)
         if len(p) == 0:
             return 0.0
-        value = index(grasp_matrix(p, n, c, L))
+        value = index(_grasp_matrix(p, c, L))  # p, c, L checked above
         return value if value > 0 and _holds(p, n, c, L, ctx) else 0.0
 
     return quality

@@ -54,7 +54,7 @@ import numpy as np
 from scoop_gym.control.scripted import LIFT_ACCELERATION
 from scoop_gym.design.scoop import DEFAULT_THICKNESS, alignment_term, design_alignment
 from scoop_gym.grasp.convex import ConvexBody
-from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS, GraspContext
+from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS, GraspContext, cross3
 from scoop_gym.hands import get_hand
 from scoop_gym.hands.base import HandSpec
 from scoop_gym.hands.kinematics import ClosureTable, FingerChain, finger_chains
@@ -75,6 +75,17 @@ MAX_RISE = 0.010
 closes; fingertips pressed onto the table by their springs push it up. Measured from the start of the close to
 full tendon closure in dynamic trials: 2.4 and 4.8 mm (SSG, OS beside a soup can and an apple), 1.0 and 1.7 mm
 (SoftHand, 2C beside an apple and a tuna can), 9.5 mm (2A beside the tuna can, the lowest hand)."""
+
+
+# The plate's test points (TopGraspEvaluator.evaluate): its corners' signs along its normal, width and length
+# axes, in the order (-1, 1) × (-1, 1) × (0, 1), and its tip's 7 points across the width.
+_CORNER_SIGNS = np.array([(a, b, c) for a in (-1, 1) for b in (-1, 1) for c in (0, 1)], dtype=float)
+_TIP_SPREAD = np.linspace(-1, 1, 7)
+_ORIGIN, _IDENTITY = np.zeros(3), np.eye(3)  # a finger's base frame in _close_finger, read-only
+_ORIGIN.flags.writeable = _IDENTITY.flags.writeable = False
+# The plate's rays (TopGraspEvaluator._plate_contacts): fractions of its width and length.
+_PLATE_B, _PLATE_C = (g.ravel() for g in np.meshgrid(np.linspace(-0.5, 0.5, PLATE_GRID[0]),
+                                                      np.linspace(0.0, 1.0, PLATE_GRID[1])))
 
 
 @dataclass(frozen=True)
@@ -204,6 +215,9 @@ class TopGraspEvaluator:
             finger_r.append(r)
         self._open_points = np.vstack([bottom, top, *finger_pts])
         self._open_radii = np.concatenate([np.zeros(len(bottom) + len(top)), *finger_r])
+        # The pose's test points are the open hand, the plate's 8 corners and its 14 tip points (see evaluate):
+        # their radii, and the corners' signs along (n_s, e_w, e_l), do not depend on the design.
+        self._pose_radii = np.concatenate([self._open_radii, np.zeros(len(_CORNER_SIGNS) + 2 * len(_TIP_SPREAD))])
 
     # -- public ---------------------------------------------------------------------------------
     def evaluate(self, x: np.ndarray) -> DesignEvaluation:
@@ -222,12 +236,12 @@ class TopGraspEvaluator:
         if n @ self.u <= 0.0:
             return self._infeasible("plate_faces_away", delta)
 
-        corners = np.array([root + a * t / 2 * n_s + b * width / 2 * e_w + c * length * e_l
-                            for a in (-1, 1) for b in (-1, 1) for c in (0, 1)])
-        tip = root + length * e_l + np.outer(np.linspace(-1, 1, 7) * width / 2, e_w)
+        a, b, c = _CORNER_SIGNS.T[:, :, None]  # the corner (a, b, c) is root + a t/2 n_s + b w/2 e_w + c l e_l
+        corners = root + a * t / 2 * n_s + b * width / 2 * e_w + c * length * e_l
+        tip = root + length * e_l + np.outer(_TIP_SPREAD * width / 2, e_w)
         tip = np.vstack([tip + t / 2 * n_s, tip - t / 2 * n_s])
         local = np.vstack([self._open_points, corners, tip])
-        radii = np.concatenate([self._open_radii, np.zeros(len(corners) + len(tip))])
+        radii = self._pose_radii
         n_open = len(self._open_points)
         world = local @ R.T
 
@@ -340,15 +354,13 @@ class TopGraspEvaluator:
 
         Returns ``(None, [], [])`` when the plate cuts into the object (it did not fit).
         """
-        nw, nl = PLATE_GRID
-        b, c = np.meshgrid(np.linspace(-0.5, 0.5, nw) * plate.width, np.linspace(0.0, 1.0, nl) * plate.length)
-        b, c = b.ravel(), c.ravel()
+        b, c = _PLATE_B * plate.width, _PLATE_C * plate.length
         origins = plate.root - plate.thickness / 2 * plate.normal + np.outer(b, plate.e_w) + np.outer(c, plate.e_l)
         t, hit = self.body.ray_entry(origins, -plate.normal)
-        if np.any(hit & (t < -1e-4)):
+        if (hit & (t < -1e-4)).any():
             return None, [], []
         hit &= t <= MAX_SQUEEZE
-        if not np.any(hit):
+        if not hit.any():
             return [], [], []
         patch = hit & (t <= t[hit].min() + PATCH_DEPTH)
         bs, cs = b[patch], c[patch]
@@ -406,12 +418,13 @@ class TopGraspEvaluator:
         """
         chain, table = self.chains[fi], self.tables[fi]
         points, normals, levers = [], [], []
-        joint_origins = np.zeros((chain.n_joints, 3))  # {H}, of the joints stopped so far
-        joint_axes = np.zeros((chain.n_joints, 3))
-        sigma = np.ones(chain.n_joints)
+        n_joints = chain.n_joints
+        joint_origins = np.zeros((n_joints, 3))  # {H}, of the joints stopped so far
+        joint_axes = np.zeros((n_joints, 3))
+        sigma = np.ones(n_joints)
         f, k0 = 0, 0  # joints [0, f) stopped at closure step k0
-        origin, rotation = np.zeros(3), np.eye(3)  # the frame at the end of link f - 1, in {H}
-        while f < chain.n_joints:
+        origin, rotation = _ORIGIN, _IDENTITY  # the frame at the end of link f - 1, in {H} (never written to)
+        while f < n_joints:
             stage = table.stages[f]
             link, r = stage[1], stage[2]
             if f == 0:
@@ -422,10 +435,10 @@ class TopGraspEvaluator:
                                                               wall_offset)
             moving = self._moving[fi][f]
             on_object, blocked = on_object & moving, blocked & moving
-            steps = np.flatnonzero(blocked.any(axis=1))
-            if len(steps) == 0:
+            steps = blocked.any(axis=1)
+            k = int(steps.argmax())  # the first step where something touches, if any
+            if not steps[k]:
                 break  # closed fully
-            k = int(steps[0])
             k_abs = k0 + k
             j = int(link[blocked[k]].min())  # the most proximal touching phalanx
             for m in range(f, j + 1):  # stop joints f..j where they are
@@ -454,7 +467,7 @@ class TopGraspEvaluator:
         up to its phalanx, ``|a_k · ((p − o_k) × n)|`` (an abduction axis in the plane of the force carries
         little of it); 0 for the other drives."""
         levers = np.zeros(self.n_drives)
-        arm = np.abs(np.einsum("ij,ij->i", axes, np.cross(point - origins, normal)))
+        arm = np.abs(np.einsum("ij,ij->i", axes, cross3(point - origins, normal)))
         start = self._joint_offsets[fi]
         levers[start:start + len(arm)] = arm * self._is_drive[start:start + len(arm)]
         return levers
@@ -475,5 +488,6 @@ class _Plate:
     def hits(self, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """Whether capsule points ``p`` (..., 3) of radius ``r`` touch the plate."""
         d = p - self.root
+        along = d @ self.e_l
         return ((np.abs(d @ self.normal) <= self.thickness / 2 + r) & (np.abs(d @ self.e_w) <= self.width / 2)
-                & (d @ self.e_l >= 0.0) & (d @ self.e_l <= self.length))
+                & (along >= 0.0) & (along <= self.length))
