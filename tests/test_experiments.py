@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from fake_datasets import write_dataset
 from scoop_gym.agents.experiments import experiments as ex
-from scoop_gym.agents.experiments.no_scoop import PoseSearchSettings, candidate_poses, optimize_pose
+from scoop_gym.agents.experiments.no_scoop import PoseSearchSettings, candidate_poses, optimize_pose, pose_trials
 from scoop_gym.agents.selector.data import load_dataset
 
-from scoop_gym.control.pose_grasp import grasp_centre, hand_footprint, hand_rotation_w, pose_for_object_at
+from scoop_gym.control.pose_grasp import HandPose, grasp_centre, hand_footprint, hand_rotation_w, pose_for_object_at
 from scoop_gym.hands import get_hand
 from scoop_gym.objects import get_object
 from scoop_gym.trials import read_log
@@ -122,6 +122,17 @@ def test_exp3_optimizes_a_pose_and_resumes(tmp_path, monkeypatch):
     monkeypatch.setattr("scoop_gym.trials.run_one", lambda spec: pytest.fail("a logged trial ran again"))
     assert ex.exp3(None, train, test, tmp_path / "novel", out, search=search) == r
     assert "No-scoop hand poses" in ex.versus_report(r)
+
+
+def test_pose_search_gap_is_checked_and_reaches_the_trials():
+    with pytest.raises(ValueError, match="gap"):
+        PoseSearchSettings(gap=0.2).check()
+    scene = {"object": "foam_ball", "seed": 3, "wall_angle": 0.5, "object_yaw": 0.0}
+    pose = HandPose(0.0, 0.0, 0.0, 0.0)
+    [a] = pose_trials("softhand", {"foam_ball": pose}, [scene], {"foam_ball": get_object("foam_ball")}, trials=1)
+    [b] = pose_trials("softhand", {"foam_ball": pose}, [scene], {"foam_ball": get_object("foam_ball")}, trials=1,
+                      gap=0.05)
+    assert a.gap is None and b.gap == 0.05 and a.key() != b.key()
 
 
 def test_pose_search_discards_poses_in_the_wall(monkeypatch):
