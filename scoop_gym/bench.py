@@ -33,17 +33,34 @@ BENCH_SCOOPS = {"ssg": "OS", "softhand": "2B"}
 """Hand -> scoop measured in (a): each hand's reference scoop (SPEC §2 table)."""
 
 
-def machine_info() -> dict:
-    """CPU model, usable cores, Python and PyBullet versions."""
-    cpu = platform.processor() or platform.machine()
+def cpu_info() -> tuple[str, str | None]:
+    """The CPU's model name and its microarchitecture as ``"family F, model M"`` (None off Linux).
+
+    The name alone can hide the microarchitecture ("AMD EPYC" on two generations of these machines), and
+    that decides which vector kernels numpy dispatches to, so how floats round: rollouts recorded on one
+    replay bit for bit only on the same family and model.
+    """
+    cpu, fields = platform.processor() or platform.machine(), {}
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as fh:
             for line in fh:
-                if line.lower().startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
+                key, _, value = line.partition(":")
+                key = key.strip().lower()
+                if key in ("model name", "cpu family", "model") and key not in fields:
+                    fields[key] = value.strip()
+                if not line.strip():
+                    break  # the first processor's block is enough
     except OSError:
         pass
+    cpu = fields.get("model name", cpu)
+    arch = f"family {fields['cpu family']}, model {fields['model']}" if {"cpu family", "model"} <= set(fields) \
+        else None
+    return cpu, arch
+
+
+def machine_info() -> dict:
+    """CPU model (name and microarchitecture), usable cores, Python and PyBullet versions."""
+    cpu, arch = cpu_info()
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
@@ -60,7 +77,8 @@ def machine_info() -> dict:
     except OSError:
         load = None
     # The 1-minute load average before the run: other busy processes skew every figure.
-    return {"cpu": cpu, "cores": cores, "python": platform.python_version(), "pybullet": version("pybullet"),
+    return {"cpu": cpu, "cpu_arch": arch, "cores": cores, "python": platform.python_version(),
+            "pybullet": version("pybullet"),
             "numpy": version("numpy"), "platform": platform.platform(), "load_average": load}
 
 

@@ -18,6 +18,7 @@ import hashlib
 import itertools
 import json
 import os
+import platform
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -173,16 +174,20 @@ def rollout_fingerprints(cases=None, solver: SolverSettings | None = None) -> di
 
 
 def fingerprint_machine() -> dict:
-    """What fingerprints depend on besides the code: CPU model, Python, and the exact dependency set.
+    """What fingerprints depend on besides the code: CPU model and microarchitecture, Python, and the exact
+    dependency set.
 
-    ``dependencies`` is :func:`scoop_gym.provenance.dependency_set_id` (numpy's and PyBullet's builds among
-    them); installed from the lock, it is the lock's identity.
+    ``cpu`` is the model name with its family and model numbers (:func:`scoop_gym.bench.cpu_info`): two
+    machines both named "AMD EPYC" rounded the same rollouts differently. ``dependencies`` is
+    :func:`scoop_gym.provenance.dependency_set_id` (numpy's and PyBullet's builds among them); installed from
+    the lock, it is the lock's identity.
     """
     from scoop_gym import provenance
-    from scoop_gym.bench import machine_info
+    from scoop_gym.bench import cpu_info
 
-    info = machine_info()
-    return {"cpu": info["cpu"], "python": info["python"], "dependencies": provenance.dependency_set_id()}
+    name, arch = cpu_info()
+    cpu = name if arch is None else f"{name} ({arch})"
+    return {"cpu": cpu, "python": platform.python_version(), "dependencies": provenance.dependency_set_id()}
 
 
 FINGERPRINT_TOLERANCE = {"outcome_mismatch_share": 0.10, "step_slack": 3, "within_slack_share": 0.75}

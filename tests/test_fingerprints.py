@@ -5,11 +5,13 @@ shifts them. This test replays a fifth of the recorded episodes (docs/fingerprin
 scripts/rollout_fingerprint.py). Those of physics version 3 (docs/fingerprints/rollouts-v3.json), behind the
 figures measured before version 4, are kept to show that the tolerance below tells physics versions apart; they
 replay at commit 3957bcc, whose drives and SoftHand geometry version 4 changed. Both files say where they were taken
-(``machine``: CPU model, Python, the dependency set, which is the lock's): on an AMD EPYC with 2 cores,
-CPython 3.11.7, installed from requirements.lock. There the replay must be bit-identical. On another CPU or
-dependency set, rollouts round differently; the replay must then stay within
-:data:`scoop_gym.validation.FINGERPRINT_TOLERANCE` (a physics change does not) and the drift is reported as a
-warning, never skipped. After a deliberate physics change, rerun the studies and record new fingerprints.
+(``machine``: CPU model with its family and model numbers, Python, the dependency set, which is the lock's):
+rollouts.json on an AMD EPYC of family 25, model 17 with 2 cores, CPython 3.11.7, installed from
+requirements.lock; rollouts-v3.json on an earlier machine whose CPU reported only "AMD EPYC". Where a file was
+taken the replay must be bit-identical. On another CPU or dependency set, rollouts round differently; the replay
+must then stay within :data:`scoop_gym.validation.FINGERPRINT_TOLERANCE` (a physics change does not) and the drift
+is reported as a warning, never skipped. After a deliberate physics change, rerun the studies and record new
+fingerprints.
 """
 
 from __future__ import annotations
