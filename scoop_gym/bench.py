@@ -36,9 +36,9 @@ BENCH_SCOOPS = {"ssg": "OS", "softhand": "2B"}
 def cpu_info() -> tuple[str, str | None]:
     """The CPU's model name and its microarchitecture as ``"family F, model M"`` (None off Linux).
 
-    The name alone can hide the microarchitecture ("AMD EPYC" on two generations of these machines), and
-    that decides which vector kernels numpy dispatches to, so how floats round: rollouts recorded on one
-    replay bit for bit only on the same family and model.
+    The name alone can hide the microarchitecture: two machines here both report "AMD EPYC" and round the
+    same rollouts differently (family 25, model 17 has AVX-512, which can change the vector kernels numpy
+    dispatches to). Fingerprints therefore compare the family and model too.
     """
     cpu, fields = platform.processor() or platform.machine(), {}
     try:
