@@ -11,7 +11,7 @@ from scoop_gym.envs import MAX_EPISODE_STEPS
 from scoop_gym.grasp.quality import ferrari_canny, gii, grasp_matrix, min_singular_value
 from scoop_gym.grasp.topgrasp import DesignEvaluation, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec, load_object_set, resolve_objects
-from scoop_gym.sim.bullet import SolverSettings
+from scoop_gym.sim.settings import SolverSettings
 from scoop_gym.trials import TrialOutcome, run_trials, summarize
 
 __version__ = "0.1.0"

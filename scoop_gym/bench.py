@@ -91,21 +91,21 @@ def _median_time(fn: Callable[[], object], repeats: int) -> tuple[float, list[fl
     return statistics.median(times), times
 
 
-def _specs(hand: str, scoop: str, n: int, seed: int = 0, solver=None) -> list:
+def _specs(hand: str, scoop: str, n: int, seed: int = 0, solver=None, engine: str = "pybullet") -> list:
     from scoop_gym.design import resolve_scoop
     from scoop_gym.objects import resolve_objects
     from scoop_gym.trials import TrialSpec
 
     obj = resolve_objects(BENCH_OBJECT)[0]
     design = resolve_scoop(hand, scoop)
-    return [TrialSpec(hand, scoop, design, obj, seed + k, None, None, solver=solver) for k in range(n)]
+    return [TrialSpec(hand, scoop, design, obj, seed + k, None, None, solver=solver, engine=engine) for k in range(n)]
 
 
-def bench_trials(hand: str, scoop: str, n: int, repeats: int, solver=None) -> dict:
+def bench_trials(hand: str, scoop: str, n: int, repeats: int, solver=None, engine: str = "pybullet") -> dict:
     """(a) Scripted trials per second on one core."""
     from scoop_gym.trials import run_specs
 
-    specs = _specs(hand, scoop, n, solver=solver)
+    specs = _specs(hand, scoop, n, solver=solver, engine=engine)
     run_specs(specs[:1], workers=1)  # warm-up: builds this process's env
     outcomes: list = []
 
@@ -114,23 +114,25 @@ def bench_trials(hand: str, scoop: str, n: int, repeats: int, solver=None) -> di
 
     median, times = _median_time(once, repeats)
     steps = sum(o.steps for o in outcomes)
-    return {"hand": hand, "scoop": scoop, "object": BENCH_OBJECT, "trials": n, "repeats": repeats,
+    return {"engine": engine, "hand": hand, "scoop": scoop, "object": BENCH_OBJECT, "trials": n, "repeats": repeats,
             "seconds": median, "trials_per_s_per_core": n / median, "ms_per_trial": 1e3 * median / n,
             "control_steps_per_trial": steps / n, "successes": sum(o.success for o in outcomes),
             "all_seconds": times}
 
 
-def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, solver=None) -> dict:
-    """(b) ``env.step`` with the hand holding still vs raw ``stepSimulation`` of the same scene."""
+def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, solver=None,
+                       engine: str = "pybullet") -> dict:
+    """(b) ``env.step`` with the hand holding still vs raw stepping of the same scene (``stepSimulation`` or
+    ``mj_step``)."""
     import numpy as np
 
     from scoop_gym.control.action import encode_action
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 
     env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, wall_angle=0.0, randomize=False, solver=solver,
-                        max_episode_steps=control_steps + 1)
+                        max_episode_steps=control_steps + 1, engine=engine)
     hold = encode_action(np.zeros(3), 0.0)  # no wrist motion, fingers open
-    substeps = env.sim.settings.substeps
+    substeps = env.world.settings.substeps
     try:
         def stepped():
             env.reset(seed=0)
@@ -143,7 +145,7 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, 
             env.reset(seed=0)
             # The finger joints' springs are part of the physics (physics version 3): their torques are set
             # before every physics step, in the raw loop as in the env.
-            step, drive = env.sim.client.stepSimulation, env.robot.drive_step
+            step, drive = env.world.physics_step, env.robot.drive_step
             t0 = time.perf_counter()
             for _ in range(control_steps * substeps):
                 drive()
@@ -156,7 +158,7 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, 
     finally:
         env.close()
     t_env, t_raw = statistics.median(env_times), statistics.median(raw_times)
-    return {"hand": hand, "scoop": scoop, "control_steps": control_steps,
+    return {"engine": engine, "hand": hand, "scoop": scoop, "control_steps": control_steps,
             "physics_steps": control_steps * substeps, "repeats": repeats,
             "env_seconds": t_env, "raw_seconds": t_raw,
             "env_us_per_physics_step": 1e6 * t_env / (control_steps * substeps),
@@ -164,12 +166,14 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, 
             "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
 
 
-def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, solver=None) -> dict:
+def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, solver=None,
+                         engine: str = "pybullet") -> dict:
     """(b) during a grasp: ``env.step`` through one scripted trial against a raw replay of the same motion.
 
     The trial is recorded once (the wrist target and closure the env sends each control step).
     The replay rebuilds the same scene and sends only those commands, then steps: the
-    ``changeConstraint`` calls that move the wrist and ``stepSimulation``, nothing read back.
+    wrist moves (PyBullet's ``changeConstraint``, MuJoCo's servo targets) and the physics steps, nothing
+    read back.
     Both runs must end in the same object pose (the replay is the same physics); the controller
     is not timed in either.
     """
@@ -179,7 +183,7 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
     from scoop_gym.rollout import run_episode
 
-    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, solver=solver)
+    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=BENCH_OBJECT, solver=solver, engine=engine)
     try:
         obs, info = env.reset(seed=seed)
         actions, commands = [], []
@@ -193,7 +197,7 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
         robot.glide_wrist = recording_glide
         trial = run_episode(env, ScoopGraspController(env.control_dt), start=(obs, info),
                             on_step=lambda steps, action, *_: actions.append(action))
-        substeps = env.sim.settings.substeps
+        substeps = env.world.settings.substeps
 
         def stepped():
             env.reset(seed=seed)
@@ -201,17 +205,17 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
             for action in actions:
                 env.step(action)
             elapsed = time.perf_counter() - t0
-            return elapsed, env.sim.get_base_pose("object")
+            return elapsed, env.world.object_pose()
 
         def replay():
             env.reset(seed=seed)
-            robot, step = env.robot, env.sim.client.stepSimulation
+            robot, step = env.robot, env.world.physics_step
             t0 = time.perf_counter()
             for sigma, end in commands:
                 robot.set_closure(sigma)
                 robot.glide_wrist(end, substeps, step)
             elapsed = time.perf_counter() - t0
-            return elapsed, env.sim.get_base_pose("object")
+            return elapsed, env.world.object_pose()
 
         stepped()  # warm-up
         env_runs, raw_runs = zip(*[(stepped(), replay()) for _ in range(repeats)], strict=True)  # interleaved
@@ -225,7 +229,8 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
     t_env = statistics.median(t for t, _ in env_runs)
     t_raw = statistics.median(t for t, _ in raw_runs)
     physics_steps = len(commands) * substeps
-    return {"hand": hand, "scoop": scoop, "object": BENCH_OBJECT, "seed": seed, "control_steps": len(commands),
+    return {"engine": engine, "hand": hand, "scoop": scoop, "object": BENCH_OBJECT, "seed": seed,
+            "control_steps": len(commands),
             "physics_steps": physics_steps, "success": trial.success, "repeats": repeats,
             "env_seconds": t_env, "raw_seconds": t_raw,
             "env_us_per_physics_step": 1e6 * t_env / physics_steps,
@@ -233,15 +238,16 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
             "overhead_ratio": t_env / t_raw, "overhead_percent": 100.0 * (t_env / t_raw - 1.0)}
 
 
-def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2, solver=None) -> dict:
+def bench_pool(hand: str, scoop: str, n: int, repeats: int, workers: int = 2, solver=None,
+               engine: str = "pybullet") -> dict:
     """(c) The same trial list on ``workers`` processes vs one."""
     from scoop_gym.trials import run_specs
 
-    specs = _specs(hand, scoop, n, solver=solver)
+    specs = _specs(hand, scoop, n, solver=solver, engine=engine)
     run_specs(specs[:1], workers=1)  # warm the serial env, as the pool's workers build theirs in the run
     t1, times1 = _median_time(lambda: run_specs(specs, workers=1), repeats)
     tn, timesn = _median_time(lambda: run_specs(specs, workers=workers), repeats)
-    return {"hand": hand, "scoop": scoop, "trials": n, "repeats": repeats, "workers": workers,
+    return {"engine": engine, "hand": hand, "scoop": scoop, "trials": n, "repeats": repeats, "workers": workers,
             "serial_seconds": t1, "pool_seconds": tn, "speedup": t1 / tn, "efficiency": t1 / tn / workers,
             "serial_all_seconds": times1, "pool_all_seconds": timesn}
 
@@ -283,64 +289,86 @@ def format_report(result: dict) -> str:
         lines.append(f"dependencies: {stamp['dependencies']}, {lock}; physics version {stamp['physics_version']}")
     physics = result.get("physics")
     if physics is not None:
-        from scoop_gym.sim.bullet import SolverSettings
+        from scoop_gym.sim.settings import SolverSettings
 
         settings = SolverSettings(**{"cone_friction": True, **physics})  # files from before version 2: the cone
         lines.append(f"physics: {settings.label}, {settings.substeps} physics steps per control step")
     lines += ["", "(a) scripted trials, one process:"]
     for r in result["trials"]:
-        lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['trials_per_s_per_core']:6.2f} trials/s/core "
+        lines.append(f"    {r.get('engine', 'pybullet'):<8} {r['hand']:<8} {r['scoop']:<3} "
+                     f"{r['trials_per_s_per_core']:6.2f} trials/s/core "
                      f"({r['ms_per_trial']:.0f} ms/trial, {r['control_steps_per_trial']:.0f} control steps, "
                      f"{r['successes']}/{r['trials']} successes)")
     for title, key in (("hand holding still", "env_overhead"), ("one scripted grasp, raw replay of its commands",
                                                                   "grasp_overhead")):
         lines.append(f"(b) env.step vs raw stepping, {title}:")
         for r in result.get(key, []):
-            lines.append(f"    {r['hand']:<8} {r['scoop']:<3} {r['env_us_per_physics_step']:6.1f} vs "
+            lines.append(f"    {r.get('engine', 'pybullet'):<8} {r['hand']:<8} {r['scoop']:<3} "
+                         f"{r['env_us_per_physics_step']:6.1f} vs "
                          f"{r['raw_us_per_physics_step']:6.1f} us/physics step -> overhead ratio "
                          f"{r['overhead_ratio']:.3f} ({r['overhead_percent']:+.1f}%)")
-    p = result["pool"]
-    if p is None:
+    pools = result["pool"]
+    if pools is None:
         lines.append("(c) pool scaling: skipped (one core)")
     else:
-        lines.append(f"(c) {p['trials']} {p['hand']} trials: 1 worker {p['serial_seconds']:.2f} s, "
-                     f"{p['workers']} workers {p['pool_seconds']:.2f} s -> speed-up {p['speedup']:.2f}x")
+        for p in pools if isinstance(pools, list) else [pools]:  # one dict in files of a single engine
+            lines.append(f"(c) {p.get('engine', 'pybullet')}: {p['trials']} {p['hand']} trials: 1 worker "
+                         f"{p['serial_seconds']:.2f} s, {p['workers']} workers {p['pool_seconds']:.2f} s -> "
+                         f"speed-up {p['speedup']:.2f}x")
         m = result.get("machine_scaling")
         if m is not None:
             lines.append(f"    machine reference, a CPU-bound loop on {m['workers']} processes: speed-up "
                          f"{m['speedup']:.2f}x (the most a pool gets here)")
+    for r in result.get("engine_ratios", []):
+        lines.append(f"{r['engine']} / {r['over']}, {r['hand']}: {r['trials_per_s_ratio']:.2f}x the trials/s/core")
     return "\n".join(lines)
 
 
-def run(quick: bool = False, solver=None) -> dict:
+def run(quick: bool = False, solver=None, engines=("pybullet",)) -> dict:
     """Run the benchmarks, print the report, return the figures.
 
     Args:
         quick: fewer trials and repeats (about a minute on 2 cores instead of several).
         solver: physics settings of every measure (default: the env's, ``SolverSettings()``).
+        engines: the engines to measure, each through every measure in this one run (so that their ratios
+            compare the same machine state).
 
     Returns:
-        ``{"machine", "quick", "trials": [(a) per hand], "env_overhead": [(b), hand still, per hand],
-        "grasp_overhead": [(b), one grasp, per hand], "pool": (c) or None, "machine_scaling": (c)'s reference,
-        when there are 2 cores}``.
+        ``{"machine", "quick", "engines", "trials": [(a) per engine and hand], "env_overhead": [(b), hand still],
+        "grasp_overhead": [(b), one grasp], "pool": [(c) per engine] or None, "machine_scaling": (c)'s
+        reference, when there are 2 cores}``; with two engines also ``"engine_ratios"`` (trials/s/core of each
+        engine over the first's, per hand).
     """
+    from scoop_gym.sim import check_engine
+
+    engines = [check_engine(e) for e in engines]
     trials, repeats = (6, 3) if quick else (20, 5)
     grasp_repeats = 5 if quick else 15  # one trial each, about a second per repeat pair
     control_steps = 80 if quick else 160
     pool_trials = 8 if quick else 24
-    from scoop_gym.sim.bullet import SolverSettings
+    from scoop_gym.sim.settings import SolverSettings
 
     physics = vars(solver or SolverSettings())
     result: dict = {"machine": machine_info(), "provenance": {**result_stamp(), "lock": describe()["lock"]},
-                    "quick": bool(quick), "physics": physics, "trials": [], "env_overhead": [],
-                    "grasp_overhead": [], "pool": None}
+                    "quick": bool(quick), "physics": physics, "engines": engines, "trials": [],
+                    "env_overhead": [], "grasp_overhead": [], "pool": None}
+    # Interleaved per hand, so that the engines' figures fall in the same stretch of the machine's load.
     for hand, scoop in BENCH_SCOOPS.items():
-        result["trials"].append(bench_trials(hand, scoop, trials, repeats, solver))
+        for engine in engines:
+            result["trials"].append(bench_trials(hand, scoop, trials, repeats, solver, engine))
     for hand, scoop in BENCH_SCOOPS.items():
-        result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats, solver))
-        result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, grasp_repeats, solver=solver))
+        for engine in engines:
+            result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats, solver, engine))
+            result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, grasp_repeats, solver=solver,
+                                                                 engine=engine))
     if result["machine"]["cores"] >= 2:
-        result["pool"] = bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats, solver=solver)
+        result["pool"] = [bench_pool("ssg", BENCH_SCOOPS["ssg"], pool_trials, repeats, solver=solver, engine=e)
+                          for e in engines]
         result["machine_scaling"] = bench_machine_scaling()
+    if len(engines) > 1:
+        rate = {(r["engine"], r["hand"]): r["trials_per_s_per_core"] for r in result["trials"]}
+        result["engine_ratios"] = [{"hand": hand, "engine": e, "over": engines[0],
+                                    "trials_per_s_ratio": rate[(e, hand)] / rate[(engines[0], hand)]}
+                                   for hand in BENCH_SCOOPS for e in engines[1:]]
     print(format_report(result))
     return result

@@ -96,7 +96,7 @@ def result_stamp() -> dict[str, int | str]:
     ``{"physics_version": PHYSICS_VERSION, "dependencies": dependency_set_id()}``: a resume, a cache or a
     comparison with another stamp runs again (or refuses) instead of mixing.
     """
-    from scoop_gym.sim.bullet import PHYSICS_VERSION
+    from scoop_gym.sim.settings import PHYSICS_VERSION
 
     return {"physics_version": PHYSICS_VERSION, "dependencies": dependency_set_id()}
 

@@ -22,6 +22,7 @@ from scoop_gym.objects import ObjectSpec
 from scoop_gym.parallel import check_backend, run_tasks
 from scoop_gym.provenance import result_stamp
 from scoop_gym.rollout import run_episode
+from scoop_gym.sim import DEFAULT_ENGINE, check_engine
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,7 @@ class TrialOutcome:
     failure_reason: str | None
     steps: int
     final_phase: str
+    engine: str = DEFAULT_ENGINE
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -58,6 +60,7 @@ class TrialSpec:
     solver: object = None
     object_yaw: float | None = None  # None: the object faces the wall (ScoopGraspEnv's object_yaw)
     hand_pose: object = None  # a HandPose: grasp from that pose (PoseGraspController) instead of the scoop grasp
+    engine: str = DEFAULT_ENGINE  # "pybullet" or "mujoco" (scoop_gym.sim.ENGINES)
 
     def key(self) -> str:
         """Identifies the trial in a resumable log: everything its outcome depends on."""
@@ -68,6 +71,8 @@ class TrialSpec:
             fields.append(self.object_yaw)
         if self.hand_pose is not None:
             fields.append(self.hand_pose.to_dict())
+        if self.engine != DEFAULT_ENGINE:  # appended only for MuJoCo: PyBullet keys of older logs stay valid
+            fields.append(self.engine)
         # Physics version and dependency set: logs of other physics or other releases run again, never reused.
         fields.append(result_stamp())
         text = json.dumps(fields, sort_keys=True)
@@ -77,17 +82,17 @@ class TrialSpec:
 _WORKER_ENVS: dict = {}
 
 
-def _env_for(hand: str, solver, randomize: bool, wall_contact: bool = True):
-    """One env per (hand, solver, randomize, wall-contact rule) per process, reused across trials via reset
-    options."""
+def _env_for(hand: str, solver, randomize: bool, wall_contact: bool = True, engine: str = DEFAULT_ENGINE):
+    """One env per (hand, solver, randomize, wall-contact rule, engine) per process, reused across trials via
+    reset options."""
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
     from scoop_gym.scene.task import SuccessCriteria
 
-    key = (hand, solver, randomize, wall_contact)
+    key = (hand, solver, randomize, wall_contact, engine)
     env = _WORKER_ENVS.get(key)
     if env is None:
         env = ScoopGraspEnv(hand=hand, scoop=None, randomize=randomize, solver=solver,
-                            criteria=SuccessCriteria(require_wall_contact=wall_contact))
+                            criteria=SuccessCriteria(require_wall_contact=wall_contact), engine=engine)
         _WORKER_ENVS[key] = env
     return env
 
@@ -97,7 +102,7 @@ def run_one(spec: TrialSpec) -> TrialOutcome:
     from scoop_gym.control.scripted import ScoopGraspController
 
     pose = spec.hand_pose
-    env = _env_for(spec.hand, spec.solver, spec.randomize, wall_contact=pose is None)
+    env = _env_for(spec.hand, spec.solver, spec.randomize, wall_contact=pose is None, engine=spec.engine)
     obs, info = env.reset(seed=spec.seed, options={"scoop": spec.scoop, "object": spec.obj,
                                                    "wall_angle": spec.wall_angle, "gap": spec.gap,
                                                    "object_yaw": spec.object_yaw,
@@ -112,25 +117,26 @@ def run_one(spec: TrialSpec) -> TrialOutcome:
         if wall_clearance(env.hand_spec, pose, center_w, layout.object_height) < 0.0:
             # The pose puts the open hand into the wall in this scene: not a pose the arm could take.
             return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
-                                float(info["gap"]), False, "hand_in_wall", 0, info["phase"])
+                                float(info["gap"]), False, "hand_in_wall", 0, info["phase"], spec.engine)
         controller = PoseGraspController(env.control_dt, pose.target_w(center_w, layout.object_height))
     end = run_episode(env, controller, start=(obs, info))
     info = end.info
     return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
-                        float(info["gap"]), end.success, info["failure_reason"], end.steps, info["phase"])
+                        float(info["gap"]), end.success, info["failure_reason"], end.steps, info["phase"],
+                        spec.engine)
 
 
 def pair_success_rate(hand: str, design: ScoopDesign | None, obj: ObjectSpec, wall_angle: float,
-                      trials: int = 3, seed: int = 0) -> float:
+                      trials: int = 3, seed: int = 0, engine: str = DEFAULT_ENGINE) -> float:
     """Success rate of ``trials`` scripted trials (seeds ``seed + k``) on an object–wall pair, in this process.
 
     The pair is replayed as the design run defines it: object yaw 0, wall at ``wall_angle``
-    (rad) in the object's frame, the env's usual randomization.
+    (rad) in the object's frame, the env's usual randomization, on ``engine``.
     """
     if trials < 1:
         raise ValueError(f"trials must be >= 1, got {trials}")
     wins = sum(run_one(TrialSpec(hand, "candidate", design, obj, seed + k, float(wall_angle), None,
-                                 object_yaw=0.0)).success for k in range(trials))
+                                 object_yaw=0.0, engine=engine)).success for k in range(trials))
     return wins / trials
 
 
@@ -234,7 +240,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
                gap: float | None = None, workers: int | None = 1, progress: bool = False,
                randomize: bool = True, solver=None, log: str | os.PathLike | None = None,
                object_yaw: float | None = None, backend: str = "process",
-               address: str | None = None) -> list[TrialOutcome]:
+               address: str | None = None, engine: str = DEFAULT_ENGINE) -> list[TrialOutcome]:
     """Run ``trials`` scripted scoop grasps per (scoop, object[, wall angle]).
 
     Args:
@@ -250,7 +256,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
         workers: processes (None: all cores).
         progress: show a progress bar.
         randomize: randomize pose, friction and mass.
-        solver: :class:`scoop_gym.sim.bullet.SolverSettings` or None.
+        solver: :class:`scoop_gym.sim.settings.SolverSettings` or None.
         log: a JSONL file of finished trials. Each trial is appended (and synced) as it ends;
             trials already in the file are not run again, so a killed run resumes where it
             stopped without losing or repeating a trial.
@@ -258,6 +264,8 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
         backend: ``"process"`` or ``"ray"`` (same outcomes; a dead worker's trials are run again).
         address: with ``backend="ray"``, the cluster to join (``"auto"``, ``"ray://host:10001"``);
             None starts a local Ray instance with ``workers`` CPUs.
+        engine: ``"pybullet"`` (default) or ``"mujoco"``; logged trials of one engine never stand in for the
+            other's.
 
     Returns:
         One :class:`TrialOutcome` per trial, ordered by scoop, object, angle, trial.
@@ -267,6 +275,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     from scoop_gym.objects import resolve_objects
 
     hand = get_hand(hand).name
+    engine = check_engine(engine)
     if trials < 1:
         raise ValueError(f"trials must be >= 1, got {trials}")
     scoop_list = resolve_scoop_list(hand, scoops) if isinstance(scoops, str) else list(scoops)
@@ -278,7 +287,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     for a in angle_list:
         if a is not None and not math.isfinite(a):
             raise ValueError(f"wall angles must be finite, got {a}")
-    specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver, object_yaw)
+    specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver, object_yaw, engine=engine)
              for name, design in scoop_list for obj in object_list for angle in angle_list
              for k in range(trials)]
     run = {"workers": workers, "progress": progress, "desc": f"{hand} trials", "backend": backend,
@@ -361,17 +370,18 @@ def wilson_interval(successes: float, trials: int, z: float = 1.96) -> tuple[flo
 
 
 def summarize(outcomes: Sequence[TrialOutcome]) -> list[dict]:
-    """JSON rows ``{hand, scoop, object, trials, successes, success_rate, failures}`` per condition."""
+    """JSON rows ``{hand, scoop, object, trials, successes, success_rate, failures, mean_steps, engine}`` per
+    condition (and engine)."""
     groups: dict[tuple, list[TrialOutcome]] = {}
     for o in outcomes:
-        groups.setdefault((o.hand, o.scoop, o.object), []).append(o)
+        groups.setdefault((o.hand, o.scoop, o.object, o.engine), []).append(o)
     rows = []
-    for (hand, scoop, obj), group in groups.items():
+    for (hand, scoop, obj, engine), group in groups.items():
         successes = sum(o.success for o in group)
         failures = Counter(o.failure_reason for o in group if not o.success)
         rows.append({"hand": hand, "scoop": scoop, "object": obj, "trials": len(group), "successes": successes,
                      "success_rate": successes / len(group), "failures": dict(sorted(failures.items())),
-                     "mean_steps": sum(o.steps for o in group) / len(group)})
+                     "mean_steps": sum(o.steps for o in group) / len(group), "engine": engine})
     return rows
 
 

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scoop_gym.sim.bullet import PHYSICS_VERSION as PHYSICS_VERSION  # re-exported; it lives with the solver
-from scoop_gym.sim.bullet import SolverSettings
+from scoop_gym.sim.settings import PHYSICS_VERSION as PHYSICS_VERSION  # re-exported; it lives with the solver
+from scoop_gym.sim.settings import SolverSettings
 
 AGREEMENT_CONDITIONS = {
     "ssg": "none,OS,1A,1B,1C",

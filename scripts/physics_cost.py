@@ -29,17 +29,17 @@ import pybullet
 from scoop_gym.control.scripted import ScoopGraspController
 from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 from scoop_gym.rollout import run_episode
-from scoop_gym.sim.bullet import SolverSettings
+from scoop_gym.sim.settings import SolverSettings
 
 
 def _engine(**params) -> Callable[[ScoopGraspEnv], None]:
     def apply(env: ScoopGraspEnv) -> None:
-        env.sim.client.setPhysicsEngineParameter(**params)
+        env.world.client.setPhysicsEngineParameter(**params)
     return apply
 
 
 def _no_pad_friction(env: ScoopGraspEnv) -> None:
-    pb = env.sim.client
+    pb = env.world.client
     for link in range(-1, pb.getNumJoints(env.robot.id)):
         pb.changeDynamics(env.robot.id, link, spinningFriction=0.0, rollingFriction=0.0)
 

@@ -22,7 +22,7 @@ import json
 import sys
 
 from scoop_gym import provenance
-from scoop_gym.sim.bullet import PHYSICS_VERSION
+from scoop_gym.sim.settings import PHYSICS_VERSION
 from scoop_gym.validation import fingerprint_drift, fingerprint_machine, rollout_fingerprints
 
 

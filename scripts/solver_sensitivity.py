@@ -21,7 +21,7 @@ import json
 import sys
 import time
 
-from scoop_gym.sim.bullet import PHYSICS_V1, SolverSettings
+from scoop_gym.sim.settings import PHYSICS_V1, SolverSettings
 from scoop_gym.validation import study_outcomes
 
 

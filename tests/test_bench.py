@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from scoop_gym import bench
-from scoop_gym.sim.bullet import SolverSettings
+from scoop_gym.sim.settings import SolverSettings
 
 
 def test_grasp_overhead_compares_the_same_physics_and_sees_what_the_env_adds(monkeypatch):

@@ -15,7 +15,7 @@ from PIL import Image
 from scoop_gym.cli import main
 from scoop_gym.trials import parse_wall_angles
 
-ROW_KEYS = {"hand", "scoop", "object", "trials", "successes", "success_rate", "failures", "mean_steps"}
+ROW_KEYS = {"hand", "scoop", "object", "trials", "successes", "success_rate", "failures", "mean_steps", "engine"}
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
@@ -50,7 +50,7 @@ def test_evaluate_writes_json_rows(tmp_path, capsys):
 
 def test_evaluate_runs_at_the_physics_rate_asked(tmp_path, capsys, monkeypatch):
     import scoop_gym.trials as trials
-    from scoop_gym.sim.bullet import PHYSICS_V1, SolverSettings
+    from scoop_gym.sim.settings import PHYSICS_V1, SolverSettings
 
     seen = []
     real = trials.run_one
@@ -161,7 +161,7 @@ def test_demo_writes_a_gif(tmp_path, capsys):
 
 def test_version_names_the_physics_and_the_dependency_set(capsys):
     from scoop_gym import provenance
-    from scoop_gym.sim.bullet import PHYSICS_VERSION
+    from scoop_gym.sim.settings import PHYSICS_VERSION
 
     with pytest.raises(SystemExit) as end:
         main(["--version"])

@@ -147,7 +147,7 @@ def test_bench_runs_at_the_physics_asked_and_writes_its_figures(tmp_path, monkey
     import scoop_gym.agents.design.bench as design_bench
 
     import scoop_gym.bench as bench
-    from scoop_gym.sim.bullet import SolverSettings
+    from scoop_gym.sim.settings import SolverSettings
 
     seen = {}
     monkeypatch.setattr(bench, "run", lambda quick, solver: seen.update(trials=(quick, solver)) or {"trials": []})
@@ -166,7 +166,7 @@ def test_bench_runs_at_the_physics_asked_and_writes_its_figures(tmp_path, monkey
 
 def test_validate_measures_memory_over_resets_and_asks_for_the_solver_given(tmp_path, monkeypatch, capsys):
     import scoop_gym.validation as validation
-    from scoop_gym.sim.bullet import PHYSICS_V1
+    from scoop_gym.sim.settings import PHYSICS_V1
 
     out = tmp_path / "validate.json"
     assert main(["validate", "--what", "memory", "--resets", "3", "--out", str(out)]) == 0

@@ -92,8 +92,8 @@ def test_physics_blow_up_ends_the_episode_with_a_reason():
     """A body thrown at 40 m/s is a blow-up: the episode terminates as ``unstable``."""
     env = ScoopGraspEnv(hand="ssg", scoop="OS", object="drink_can", wall_angle=0.0)
     obs, _ = env.reset(seed=0)
-    obj = env.sim.body("object")
-    env.sim.client.resetBaseVelocity(obj, [0.0, 0.0, 40.0], [0.0, 0.0, 0.0])
+    obj = env.world.body("object")
+    env.world.client.resetBaseVelocity(obj, [0.0, 0.0, 40.0], [0.0, 0.0, 0.0])
     _, _, terminated, _, info = env.step(encode_action([0.0, 0.0, 0.0], 0.0))
     env.close()
     assert terminated and info["failure_reason"] == "unstable"
@@ -141,7 +141,7 @@ def test_scoop_plate_is_rebuilt_per_design_without_stale_geometry():
     for scoop in ("1A", "1B", "OS"):
         env.reset(seed=0, options={"scoop": scoop})
         link = env.robot.body.scoop_link
-        aabb_lo, aabb_hi = env.sim.client.getAABB(env.robot.id, link)
+        aabb_lo, aabb_hi = env.world.client.getAABB(env.robot.id, link)
         # The plate hangs along z_H (down): its vertical extent is its length (plus lean).
         lengths.append(aabb_hi[2] - aabb_lo[2])
     env.close()

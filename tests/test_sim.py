@@ -8,7 +8,8 @@ import numpy as np
 import pybullet
 import pytest
 
-from scoop_gym.sim.bullet import PHYSICS_V1, Sim, SolverSettings
+from scoop_gym.sim.bullet import Sim
+from scoop_gym.sim.settings import PHYSICS_V1, SolverSettings
 
 
 def _ball(sim: Sim, name: str, z: float) -> int:

@@ -16,6 +16,9 @@ def add_commands(sub) -> None:
                    help="comma list: trials (dynamic trials, env overhead, pool) and/or design (quasi-static "
                         "evaluator, GA per pair, design pool) (default: both)")
     add_solver_args(p, "the trial benchmarks")
+    p.add_argument("--engine", default="pybullet", choices=("pybullet", "mujoco", "both"),
+                   help="physics engine of the trial benchmarks; both: each through every measure in one run, "
+                        "with MuJoCo's trials/s/core over PyBullet's (default: pybullet)")
     p.add_argument("--quality", default=DEFAULT_QUALITY,
                    help=f"quasi-static index of the design benchmarks: {', '.join(QUALITY_METRICS)} "
                         f"(default: {DEFAULT_QUALITY})")
@@ -36,7 +39,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--quality: expected one of {', '.join(QUALITY_METRICS)}, got {args.quality!r}")
     result: dict = {"machine": bench.machine_info()}
     if "trials" in what:
-        result.update(bench.run(quick=args.quick, solver=solver))
+        engines = ("pybullet", "mujoco") if args.engine == "both" else (args.engine,)
+        result.update(bench.run(quick=args.quick, solver=solver, engines=engines))
     if "design" in what:
         from scoop_gym.agents.design import bench as design_bench
 

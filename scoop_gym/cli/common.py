@@ -38,6 +38,15 @@ def add_backend_args(p: argparse.ArgumentParser) -> None:
                         "a local Ray instance with --workers CPUs")
 
 
+def add_engine_arg(p: argparse.ArgumentParser, what: str) -> None:
+    """``--engine``: the physics engine of ``what`` (scoop_gym.sim.ENGINES; PyBullet by default)."""
+    from scoop_gym.sim import DEFAULT_ENGINE, ENGINES
+
+    p.add_argument("--engine", default=DEFAULT_ENGINE, choices=ENGINES,
+                   help=f"physics engine of {what}: pybullet (the design card's) or mujoco (the mujoco extra: "
+                        f"pip install 'scoop_gym[mujoco]') (default: {DEFAULT_ENGINE})")
+
+
 def add_solver_args(p: argparse.ArgumentParser, what: str) -> None:
     """``--hz``, ``--iterations`` and ``--cone-friction``: the physics settings of ``what`` (default: the env's,
     physics version 2: 360 Hz, 50 iterations, friction pyramid)."""
@@ -52,6 +61,6 @@ def add_solver_args(p: argparse.ArgumentParser, what: str) -> None:
 
 def solver_from_args(args: argparse.Namespace):
     """The ``SolverSettings`` of ``--hz``, ``--iterations`` and ``--cone-friction``."""
-    from scoop_gym.sim.bullet import SolverSettings
+    from scoop_gym.sim.settings import SolverSettings
 
     return SolverSettings.from_rate(args.hz, args.iterations, args.cone_friction)

@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from scoop_gym.cli.common import add_backend_args, add_solver_args, check_gap, check_positive, solver_from_args
+from scoop_gym.cli.common import (
+    add_backend_args,
+    add_engine_arg,
+    add_solver_args,
+    check_gap,
+    check_positive,
+    solver_from_args,
+)
 
 
 def add_commands(sub) -> None:
@@ -30,15 +37,17 @@ def add_commands(sub) -> None:
     add_backend_args(p)
     p.add_argument("--no-randomize", action="store_true", help="nominal pose, friction and mass")
     add_solver_args(p, "the trials")
+    add_engine_arg(p, "the trials")
     p.add_argument("--out", default=None,
-                   help="results JSON (default: runs/evaluate-HAND-seedS/results.json)")
+                   help="results JSON (default: runs/evaluate-HAND-seedS/results.json, "
+                        "runs/evaluate-HAND-mujoco-seedS/results.json with --engine mujoco)")
     p.set_defaults(func=cmd_evaluate)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from scoop_gym.atomic import atomic_write_json
     from scoop_gym.design import CATALOGS, NO_SCOOP_NAME, check_hand
-    from scoop_gym.sim.bullet import SolverSettings
+    from scoop_gym.sim.settings import SolverSettings
     from scoop_gym.trials import format_table, parse_wall_angles, run_trials, summarize
 
     hand = check_hand(args.hand)
@@ -47,7 +56,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     gap = check_gap(args.gap)
     angles = parse_wall_angles(args.wall_angles)
     scoops = args.scoops if args.scoops is not None else ",".join([*CATALOGS[hand], NO_SCOOP_NAME])
-    out = Path(args.out) if args.out else Path("runs") / f"evaluate-{hand}-seed{args.seed}" / "results.json"
+    engine = "" if args.engine == "pybullet" else f"-{args.engine}"
+    out = Path(args.out) if args.out else Path("runs") / f"evaluate-{hand}{engine}-seed{args.seed}" / "results.json"
     # Each finished trial goes to a log beside the results: re-running the command resumes.
     log = out.with_name(out.stem + ".trials.jsonl")
     solver = solver_from_args(args)
@@ -56,10 +66,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
                           gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log,
-                          backend=args.backend, address=args.address, solver=solver)
+                          backend=args.backend, address=args.address, solver=solver, engine=args.engine)
     rows = summarize(outcomes)
     atomic_write_json(out, rows)
     print(format_table(rows))
-    physics = "" if solver is None else f" at {solver.label}"
+    physics = ("" if solver is None else f" at {solver.label}") + ("" if args.engine == "pybullet" else
+                                                                  f" on {args.engine}")
     print(f"\n{len(outcomes)} trials{physics} -> {out} (trial log: {log})")
     return 0

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import functools
 import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet
 from gymnasium.utils import EzPickle
 
 from scoop_gym.control.action import ACTION_SIZE, decode_action
@@ -18,12 +16,14 @@ from scoop_gym.control.signals import STATE_SIZE
 from scoop_gym.design import ORIGINAL_SCOOP, ScoopDesign, resolve_scoop
 from scoop_gym.envs import MAX_EPISODE_STEPS
 from scoop_gym.hands import get_hand
-from scoop_gym.hands.robot import Robot
 from scoop_gym.objects import ObjectSpec, resolve_objects
 from scoop_gym.perception import GRID_SIZE, observe_voxels
 from scoop_gym.scene.scene import Randomization, SceneLayout, build_scene
 from scoop_gym.scene.task import Evaluation, ScoopTask, SuccessCriteria
-from scoop_gym.sim.bullet import Sim, SolverSettings
+from scoop_gym.sim import DEFAULT_ENGINE, make_world
+from scoop_gym.sim.settings import SolverSettings
+from scoop_gym.sim.transforms import matrix_from_quaternion, multiply_quaternions, quaternion_from_euler
+from scoop_gym.sim.world import ContactReading, Hand
 
 START_CLEARANCE = 0.015  # m between the hand's lowest point and the object top at the start
 START_WALL_DISTANCE = 0.02  # m between the scoop plate (or palm edge) and the wall at the start
@@ -105,7 +105,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     - ``randomize``: apply the pose/friction/mass randomization (default True).
     - ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer) or ``"human"`` (GUI).
     - ``obs_mode``: ``"state"`` or ``"voxel"``.
-    - ``solver``: :class:`scoop_gym.sim.bullet.SolverSettings` (time step, iterations, substeps, friction model).
+    - ``solver``: :class:`scoop_gym.sim.settings.SolverSettings` (time step, iterations, substeps, friction model).
     - ``max_episode_steps``: control steps before truncation (default 200).
     - ``object_yaw``: the object's yaw in the world, rad, or None (default) for an object that
       faces the wall (yaw = γc, or γc + π at random). With a yaw, the wall stands at
@@ -123,7 +123,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     - v0: initial release. Since then, without a version bump (no outcome of the built-in
       training set changes): ``obs_mode="voxel"``, ``object_yaw`` and ``hand_yaw`` added; the
       ``scoop_did_not_fit`` test allows the tip up to half the height of objects under 2 cm
-      (it used to ask for a tip below the table). Physics version 2 (``scoop_gym.sim.bullet.PHYSICS_VERSION``):
+      (it used to ask for a tip below the table). Physics version 2 (``scoop_gym.sim.settings.PHYSICS_VERSION``):
       360 Hz instead of 240 Hz and a friction pyramid instead of the cone, since outcomes at 240 Hz
       agreed only 93.6 % with a 4× finer step. Registered with ``max_episode_steps``, the env's own cap
       (rollouts unchanged). Physics version 3: the hands from sources (elastic tendon-driven joints
@@ -140,9 +140,9 @@ class ScoopGraspEnv(gym.Env, EzPickle):
                  wall_angle: float | None = None, gap: float | None = None, randomize: bool = True,
                  render_mode: str | None = None, obs_mode: str = "state", solver: SolverSettings | None = None,
                  max_episode_steps: int = MAX_EPISODE_STEPS["ScoopGrasp-v0"], criteria: SuccessCriteria | None = None,
-                 object_yaw: float | None = None, hand_yaw: float = 0.0):
+                 object_yaw: float | None = None, hand_yaw: float = 0.0, engine: str = DEFAULT_ENGINE):
         EzPickle.__init__(self, hand, scoop, object, wall_angle, gap, randomize, render_mode, obs_mode, solver,
-                          max_episode_steps, criteria, object_yaw, hand_yaw)
+                          max_episode_steps, criteria, object_yaw, hand_yaw, engine)
         self.hand_spec = get_hand(hand)
         self.hand_name = self.hand_spec.name
         if isinstance(scoop, str) and scoop.lower() == "original":
@@ -163,8 +163,9 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         self.obs_mode = obs_mode
         self.randomization = Randomization() if randomize else Randomization.none()
         self.max_episode_steps = int(max_episode_steps)
-        self.sim = Sim(gui=render_mode == "human", settings=solver)
-        self.control_dt = self.sim.settings.control_dt
+        self.world = make_world(engine, gui=render_mode == "human", settings=solver)
+        self.engine = self.world.engine
+        self.control_dt = self.world.settings.control_dt
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}
         self.task = ScoopTask(criteria or SuccessCriteria(), self.control_dt)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_SIZE,), np.float32)
@@ -176,12 +177,12 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             self.observation_space = gym.spaces.Dict({"state": state_space, "voxels": grid})
         self._voxels: np.ndarray | None = None
         self.last_view = None  # the VoxelObservation of the last reset (obs_mode="voxel")
-        self.robot: Robot | None = None
+        self.robot: Hand | None = None
         self.layout: SceneLayout | None = None
         self.object: ObjectSpec | None = None
         self._steps = 0
         self._potential = 0.0
-        self._hand_contacts: tuple = ()
+        self._contacts: ContactReading | None = None
         self._contact_forces: dict[str, float] = {}
         self._hand_position = np.zeros(3)
         self._hand_velocity = np.zeros(3)
@@ -238,18 +239,18 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             else self.objects[0]
         wall_angle = float(rng.uniform(0.0, 2 * math.pi)) if self.wall_angle is None else self.wall_angle
 
-        self.sim.reset_world()
-        self.layout = build_scene(self.sim, self.object, wall_angle, self.gap, rng, self.randomization,
+        self.world.reset_world()
+        self.layout = build_scene(self.world, self.object, wall_angle, self.gap, rng, self.randomization,
                                   self.object_yaw)
         if self.obs_mode == "voxel":
             # Look before the hand is in view. The scene's draws are done: this draw changes nothing physical.
-            seen = observe_voxels(self.sim, self.layout, np.random.default_rng(int(rng.integers(2**63))))
+            seen = observe_voxels(self.world, self.layout, np.random.default_rng(int(rng.integers(2**63))))
             self.last_view = seen  # points, planes and grid frame, e.g. to augment the grid
             self._voxels = seen.grid.astype(np.float32)[None]
         self.robot = self._place_hand(self.layout)
-        self._bind_queries()
+        self._step_simulation = self.world.physics_step
         # Let the object settle and the hand hang still, on its springs.
-        self.robot.hold(int(round(SETTLE_TIME / self.sim.settings.time_step)), self._step_simulation)
+        self.robot.hold(int(round(SETTLE_TIME / self.world.settings.time_step)), self._step_simulation)
         self._read_state()
         self.task.reset(self.layout.to_wall(np.asarray(self._object_pose[0])), self._object_up())
         self._steps = 0
@@ -275,7 +276,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             target_w = hand_w + lead * (WRIST_LEAD / norm)
         target_w[2] = max(target_w[2], 0.0)
         robot.set_closure(sigma)
-        robot.glide_wrist(layout.from_wall(target_w), self.sim.settings.substeps, self._step_simulation)
+        robot.glide_wrist(layout.from_wall(target_w), self.world.settings.substeps, self._step_simulation)
         self._steps += 1
 
         evaluation = self._evaluate()
@@ -295,18 +296,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     def render(self):
         if self.render_mode != "rgb_array" or self.layout is None:
             return None
-        pb = self.sim.client
-        # A side view along the wall, a little from the room side: the scoop between wall and
-        # object stays visible.
-        target = self.layout.from_wall([-0.07, 0.0, 0.08])
-        view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 0.45,
-                                                    math.degrees(self.layout.wall_angle) - 20.0, -15.0, 0.0, 2)
-        proj = pb.computeProjectionMatrixFOV(50.0, 4.0 / 3.0, 0.05, 3.0)
-        _, _, rgba, _, _ = pb.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER)
-        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]
+        return self.world.render_rgb(self.layout)
 
     def close(self):
-        self.sim.close()
+        self.world.close()
         self.robot = None
 
     # -- internals ------------------------------------------------------------------------------
@@ -316,7 +309,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             return state
         return {"state": state, "voxels": self._voxels.copy()}  # a fresh array per step, as Gymnasium asks
 
-    def _place_hand(self, layout: SceneLayout) -> Robot:
+    def _place_hand(self, layout: SceneLayout) -> Hand:
         """Build the hand at its start pose: plate parallel to the wall, above the object."""
         scoop = self.scoop
         gamma_s = scoop.gamma_s if scoop is not None else 0.0
@@ -324,10 +317,9 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         # γs turns the plate about z_s = z_H, which points down: in the world the plate normal
         # is at ψ − γs, so the plate is parallel to the wall for ψ = γc + γs.
         gamma_h = layout.wall_angle + gamma_s + self.hand_yaw
-        orientation = pybullet.getQuaternionFromEuler([math.pi, 0.0, 0.0])
-        orientation = pybullet.multiplyTransforms([0, 0, 0], pybullet.getQuaternionFromEuler([0, 0, gamma_h]),
-                                                  [0, 0, 0], orientation)[1]
-        R = np.asarray(pybullet.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+        orientation = multiply_quaternions(quaternion_from_euler([0, 0, gamma_h]),
+                                           quaternion_from_euler([math.pi, 0.0, 0.0]))
+        R = matrix_from_quaternion(orientation)
         spec = self.hand_spec
         # The hand's extent toward the wall (x_W) and below the palm, from points of {H}.
         front = [np.array([spec.palm_center_x + sx * spec.palm_size[0] / 2, sy * spec.palm_size[1] / 2, 0.0])
@@ -352,65 +344,30 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         hand_x = -START_WALL_DISTANCE - face_along_wall
         obj_w = layout.to_wall(layout.object_position)
         hand_w = np.array([hand_x, obj_w[1], layout.object_height + START_CLEARANCE + lowest])
-        return Robot(self.sim, spec, scoop, layout.from_wall(hand_w), orientation)
-
-    def _bind_queries(self) -> None:
-        """Bind the per-step PyBullet queries of this episode's bodies (BulletClient builds a new partial on every
-        attribute access)."""
-        bind = functools.partial(functools.partial, physicsClientId=self.sim.client._client)
-        obj = self.sim.body("object")
-        self._get_object_pose = bind(pybullet.getBasePositionAndOrientation, obj)
-        self._get_object_velocity = bind(pybullet.getBaseVelocity, obj)
-        self._get_object_contacts = bind(pybullet.getContactPoints, obj)
-        self._step_simulation = bind(pybullet.stepSimulation)
+        return self.world.add_hand(spec, scoop, layout.from_wall(hand_w), orientation)
 
     def _read_state(self) -> None:
-        """Query the hand's and the object's contacts and states once per control step.
+        """Read the contacts and the hand's and the object's states once per control step.
 
-        Sets ``self._hand_contacts`` (raw PyBullet tuples, for the F/T reading),
-        ``self._contact_forces`` (summed normal forces per pair, N, for ``info``),
-        ``self._hand_position`` / ``self._hand_velocity`` ({H} origin, m, and m/s, world; ``self._hand_w``
-        the position in {W}), and ``self._object_pose`` (position, m, and orientation, xyzw, world).
+        Sets ``self._contacts`` (the :class:`~scoop_gym.sim.world.ContactReading`, wrist wrench included),
+        ``self._contact_forces`` (its normal forces, N, for ``info``), ``self._hand_position`` /
+        ``self._hand_velocity`` ({H} origin, m, and m/s, world; ``self._hand_w`` the position in {W}), and
+        ``self._object_pose`` (centre of mass, m, and principal axes' orientation, xyzw, world).
         """
-        bodies = self.sim.bodies
-        obj, wall, table = bodies["object"], bodies["wall"], bodies["table"]
         robot = self.robot
-        scoop_link = robot.body.scoop_link
-        hand_contacts = robot.contacts()
-        hand_wall = hand_object = scoop_object = object_table = object_wall = 0.0
-        touching_wall = touching_object = False
-        for c in hand_contacts:
-            if c[2] == wall:
-                touching_wall = True
-                hand_wall += c[9]
-            elif c[2] == obj:
-                touching_object = True
-                hand_object += c[9]
-                if c[3] == scoop_link:
-                    scoop_object += c[9]
-        for c in self._get_object_contacts():
-            if c[2] == table:
-                object_table += c[9]
-            elif c[2] == wall:
-                object_wall += c[9]
-        forces = {"hand_wall": hand_wall, "hand_object": hand_object, "object_table": object_table,
-                  "object_wall": object_wall}
-        if scoop_link is not None:
-            forces["scoop_object"] = scoop_object
-        self._hand_contacts = hand_contacts
-        self._contact_forces = forces
-        self._touching_wall = touching_wall
-        self._touching_object = touching_object
-        # The hand's pose and velocity, read once for the task and the observation.
         self._hand_position = robot.position()
+        contacts = self.world.read_contacts(robot, self._hand_position)
+        self._contacts = contacts
+        self._contact_forces = contacts.forces()
+        self._touching_wall = contacts.touching_wall
+        self._touching_object = contacts.touching_object
         self._hand_velocity = robot.velocity()
         self._hand_w = self.layout.to_wall(self._hand_position)
-        self._object_pose = self._get_object_pose()
+        self._object_pose = self.world.object_pose()
 
     def _object_up(self) -> np.ndarray:
         """The object's body z axis in the world (for its tilt)."""
-        m = pybullet.getMatrixFromQuaternion(self._object_pose[1])
-        return np.array([m[2], m[5], m[8]])
+        return matrix_from_quaternion(self._object_pose[1])[:, 2].copy()
 
     def _scoop_tip_w(self) -> np.ndarray | None:
         """Centre of the scoop's free edge in {W}, m, or None without a scoop."""
@@ -422,7 +379,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         hand_pos = self._hand_position
         com_w = self.layout.to_wall(np.array(self._object_pose[0]))
         hand = hand_pos.tolist()
-        speeds = (_speed(self._get_object_velocity()[0]), _speed(self._hand_velocity.tolist()))
+        speeds = (_speed(self.world.object_velocity()), _speed(self._hand_velocity.tolist()))
         finite = all(map(math.isfinite, com_w.tolist())) and all(map(math.isfinite, hand)) \
             and all(map(math.isfinite, self._contact_forces.values()))
         return self.task.update(
@@ -436,7 +393,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         """This step's state observation (layout :data:`scoop_gym.control.signals.STATE_LAYOUT`), float32."""
         robot, layout = self.robot, self.layout
         R = layout.wall_rotation
-        wrench = robot.wrench(self._hand_contacts, self._hand_position)
+        wrench = self._contacts.wrench
         closure, hinge = robot.closure_and_hinge()
         onehot = [0.0] * len(Phase)
         onehot[int(phase)] = 1.0
@@ -474,8 +431,7 @@ def _finger_reach(spec) -> float:
     """Lowest point of the open fingers below the palm (z_H), m."""
     lowest = 0.0
     for finger in spec.fingers:
-        R = np.asarray(pybullet.getMatrixFromQuaternion(pybullet.getQuaternionFromEuler(finger.base_rpy)))
-        R = R.reshape(3, 3)
+        R = matrix_from_quaternion(quaternion_from_euler(finger.base_rpy))
         length = sum(j.length for j in finger.joints)
         lowest = max(lowest, finger.base[2] + (R @ np.array([0.0, 0.0, length]))[2])
     return lowest

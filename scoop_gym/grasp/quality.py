@@ -44,7 +44,7 @@ from scipy.spatial import ConvexHull, QhullError
 # The simulation's gravity (m/s²) and the scripted lift's acceleration limit (m/s²): while the object is lifted,
 # the contacts carry m (g + a) = 1.10 × its weight.
 from scoop_gym.control.scripted import LIFT_ACCELERATION
-from scoop_gym.sim.bullet import GRAVITY as STANDARD_GRAVITY
+from scoop_gym.sim.settings import GRAVITY as STANDARD_GRAVITY
 
 _RANK_RTOL = 1e-9  # singular values below rtol·σmax count as zero (no physical grasp is that ill-conditioned)
 

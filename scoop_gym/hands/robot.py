@@ -16,15 +16,15 @@ import numpy as np
 import pybullet
 
 from scoop_gym.design.scoop import ScoopDesign
+from scoop_gym.hands.wrist import WRIST_ERP, WRIST_MAX_FORCE
 from scoop_gym.hands.base import HandBody, HandSpec, build_hand, gain_for, spring_limits
 from scoop_gym.sim.bullet import Sim
-
-WRIST_ERP = 0.2  # error reduction per 240 Hz step of the wrist constraint (PyBullet's default)
-WRIST_MAX_FORCE = 60.0  # N; a light arm (UR5/iiwa class) pushes harder, a hand needs no more
+from scoop_gym.sim.world import Hand
 
 
-class Robot:
-    """One hand with its scoop, mounted on a floating wrist, in one world.
+
+class Robot(Hand):
+    """One hand with its scoop, mounted on a floating wrist, in one PyBullet world.
 
     Args:
         sim: the world.

@@ -82,7 +82,7 @@ def spawn_object(
         raise ValueError(f"position_xy must be two finite numbers (m), got {position_xy!r}")
     if not math.isfinite(float(yaw)):
         raise ValueError(f"yaw must be finite (rad), got {yaw!r}")
-    moments, axes = _principal_inertia(spec.inertia)
+    moments, axes = principal_inertia(spec.inertia)
     body = pb.createMultiBody(
         baseMass=spec.mass,
         baseCollisionShapeIndex=_collision_shape(pb, spec, cache_dir),
@@ -159,8 +159,13 @@ def _collision_shape(pb: Any, spec: ObjectSpec, cache_dir: str | os.PathLike | N
     return pb.createCollisionShape(pb.GEOM_MESH, fileName=str(parts), meshScale=[1.0, 1.0, 1.0], flags=0)
 
 
+def object_rgba(spec: ObjectSpec) -> tuple[float, float, float, float]:
+    """The object's colour (RGBA), picked by its name so that renders are stable."""
+    return _PALETTE[zlib.crc32(spec.name.encode()) % len(_PALETTE)]
+
+
 def _visual_shape(pb: Any, spec: ObjectSpec, cache_dir=None) -> int:
-    p, rgba = spec.params, _PALETTE[zlib.crc32(spec.name.encode()) % len(_PALETTE)]
+    p, rgba = spec.params, object_rgba(spec)
     if spec.shape == "sphere":
         return pb.createVisualShape(
             pb.GEOM_SPHERE, radius=p["radius"], visualFramePosition=spec.com.tolist(), rgbaColor=rgba
@@ -185,7 +190,7 @@ def _visual_shape(pb: Any, spec: ObjectSpec, cache_dir=None) -> int:
     return pb.createVisualShape(pb.GEOM_MESH, fileName=str(path), rgbaColor=rgba)
 
 
-def _principal_inertia(tensor: np.ndarray) -> tuple[list[float], list[float]]:
+def principal_inertia(tensor: np.ndarray) -> tuple[list[float], list[float]]:
     """Principal moments (kg·m²) and the quaternion (xyzw) of the principal axes in the resting frame."""
     moments, axes = np.linalg.eigh(np.asarray(tensor, dtype=float))
     if np.allclose(tensor, np.diag(np.diag(tensor)), atol=1e-6 * float(np.abs(tensor).max())):

@@ -22,7 +22,7 @@ from scoop_gym.perception.cloud import depth_to_points, valid_pixels
 from scoop_gym.perception.planes import Plane, Segmentation, fit_plane, ransac_plane, segment_scene
 from scoop_gym.perception.voxels import GRID_EXTENT, GRID_SIZE, SceneGrid, grid_frame, scene_grid, voxelize
 from scoop_gym.scene.scene import SceneLayout
-from scoop_gym.sim.bullet import Sim
+from scoop_gym.sim.world import World
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,7 @@ class VoxelObservation:
     timings: dict[str, float]
 
 
-def observe_voxels(sim: Sim, layout: SceneLayout, rng: np.random.Generator,
+def observe_voxels(world: World, layout: SceneLayout, rng: np.random.Generator,
                    camera: DepthCamera | None = None) -> VoxelObservation:
     """Place the camera for ``layout`` (:func:`place_camera`), capture, segment, voxelize.
 
@@ -63,7 +63,7 @@ def observe_voxels(sim: Sim, layout: SceneLayout, rng: np.random.Generator,
     above the object is not taken for it — the object must rest on the table — but may occlude it).
 
     Args:
-        sim: the world, built by :func:`~scoop_gym.scene.scene.build_scene`.
+        world: the world (either engine), built by :func:`~scoop_gym.scene.scene.build_scene`.
         layout: its layout (only used to place the camera; the grid's frame comes from the estimated planes).
         rng: the generator RANSAC draws from (e.g. the env's ``np_random``).
         camera: the camera; default :class:`DepthCamera` ().
@@ -77,7 +77,7 @@ def observe_voxels(sim: Sim, layout: SceneLayout, rng: np.random.Generator,
     camera = DepthCamera() if camera is None else camera
     t0 = time.perf_counter()
     eye, target = place_camera(layout)
-    frame = capture(sim.client, camera, eye, target)
+    frame = world.capture_depth(camera, eye, target)
     t1 = time.perf_counter()
     points = depth_to_points(frame.depth, frame.intrinsics, frame.camera_pose)
     t2 = time.perf_counter()

@@ -12,14 +12,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
 
-from scoop_gym.objects import ObjectSpec, spawn_object
-from scoop_gym.sim.bullet import Sim
+from scoop_gym.objects import ObjectSpec
 
 WALL_HALF = (0.025, 0.5, 0.2)  # thickness, length, height half extents, m
-# PyBullet multiplies the two coefficients of a contact: these are multipliers on the
-# object's own friction (object–table = μ_obj, object–wall = 0.3 μ_obj, ABS plate–wall = 0.24).
+# Both engines multiply the two coefficients of a contact (PyBullet's rule, kept for MuJoCo): these are
+# multipliers on the object's own friction (object–table = μ_obj, object–wall = 0.3 μ_obj, ABS plate–wall = 0.24).
 WALL_FRICTION = 0.3
 TABLE_FRICTION = 1.0
 
@@ -94,12 +92,11 @@ def wall_rotation(wall_angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None, rng: np.random.Generator,
+def draw_layout(obj: ObjectSpec, wall_angle: float, gap: float | None, rng: np.random.Generator,
                 randomization: Randomization, object_yaw: float | None = None) -> SceneLayout:
-    """Create table, wall and object in ``sim``; names ``table``, ``wall``, ``object``.
+    """Where the wall and the object go, and the object's mass and friction: every random draw of a scene.
 
     Args:
-        sim: a freshly reset world.
         obj: the object.
         wall_angle: γc, rad.
         gap: object-to-wall distance, m, or None to draw it from ``randomization.gap``.
@@ -109,7 +106,6 @@ def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None,
             flipped), so that the wall is at ``wall_angle − object_yaw`` in the object's own
             frame: the object–wall pairs of the design set. None: the object faces the wall.
     """
-    pb = sim.client
     r = randomization
     # Draw in a fixed order so that the same seed gives the same scene.
     gap_value = float(rng.uniform(*r.gap)) if gap is None else float(gap)
@@ -120,10 +116,6 @@ def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None,
     mass = obj.mass * float(rng.uniform(*r.mass_scale))
     if gap_value < 0:
         raise ValueError(f"gap must be >= 0 m, got {gap_value}")
-
-    table = pb.createMultiBody(0.0, pb.createCollisionShape(pybullet.GEOM_PLANE))
-    pb.changeDynamics(table, -1, lateralFriction=TABLE_FRICTION)
-    sim.add("table", table)
 
     # The object's resting frame sits at the world origin, turned to face the wall.
     if object_yaw is None:
@@ -139,20 +131,6 @@ def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None,
     depth = float(toward_wall.max() - toward_wall.min())
     wall_origin = u * (float(toward_wall.max()) + gap_value) + R[:, 1] * lateral
     wall_origin[2] = 0.0
-
-    wall_col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=WALL_HALF)
-    wall_vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=WALL_HALF, rgbaColor=(0.8, 0.8, 0.75, 1))
-    wall_centre = wall_origin + u * WALL_HALF[0] + np.array([0.0, 0.0, WALL_HALF[2]])
-    wall = pb.createMultiBody(0.0, wall_col, wall_vis, wall_centre.tolist(),
-                              pybullet.getQuaternionFromEuler([0.0, 0.0, wall_angle]))
-    pb.changeDynamics(wall, -1, lateralFriction=WALL_FRICTION)
-    sim.add("wall", wall)
-
-    body = spawn_object(pb, obj, position_xy=(0.0, 0.0), yaw=yaw)
-    inertia = np.asarray(pb.getDynamicsInfo(body, -1)[2]) * (mass / obj.mass)
-    pb.changeDynamics(body, -1, mass=mass, localInertiaDiagonal=inertia.tolist(), lateralFriction=friction)
-    sim.add("object", body)
-
     return SceneLayout(
         wall_angle=float(wall_angle),
         gap=gap_value,
@@ -165,3 +143,18 @@ def build_scene(sim: Sim, obj: ObjectSpec, wall_angle: float, gap: float | None,
         object_mass=mass,
         object_friction=friction,
     )
+
+
+def wall_centre(layout: SceneLayout) -> np.ndarray:
+    """Centre of the wall box (half extents :data:`WALL_HALF`), m, world: its face on {W}'s y–z plane."""
+    u = layout.wall_rotation[:, 0]
+    return layout.wall_origin + u * WALL_HALF[0] + np.array([0.0, 0.0, WALL_HALF[2]])
+
+
+def build_scene(world, obj: ObjectSpec, wall_angle: float, gap: float | None, rng: np.random.Generator,
+                randomization: Randomization, object_yaw: float | None = None) -> SceneLayout:
+    """Draw a layout (:func:`draw_layout`) and create table, wall and object in ``world`` (a freshly reset
+    :class:`~scoop_gym.sim.world.World` of either engine); the same arguments as :func:`draw_layout`."""
+    layout = draw_layout(obj, wall_angle, gap, rng, randomization, object_yaw)
+    world.add_scene(obj, layout)
+    return layout

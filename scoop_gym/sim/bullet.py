@@ -9,109 +9,17 @@ not fully clear, see panda-gym#94).
 
 from __future__ import annotations
 
+import functools
+import math
 import os
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Physics integration settings.
-
-    The defaults are those of physics versions 2 and 3 (:data:`PHYSICS_VERSION`): 360 Hz with a friction
-    pyramid, whose trial outcomes agree with a 4× finer step (docs/results.md). Version 1 used 240 Hz with
-    PyBullet's friction cone (:data:`PHYSICS_V1`).
-
-    Attributes:
-        time_step: physics step, s.
-        solver_iterations: sequential-impulse iterations per step.
-        substeps: physics steps per control step (control rate = 1 / (time_step * substeps)).
-        cone_friction: PyBullet's implicit friction cone (a contact's two tangential rows solved together and
-            clipped to |F_t| ≤ μ·N) instead of a friction pyramid (each row clamped to ±μ·N on its own, so
-            |F_t| reaches √2·μ·N diagonally; PhysX's and MuJoCo's default). With the pyramid, outcomes
-            converge at a coarser step (docs/modelling.md).
-    """
-
-    time_step: float = 1.0 / 360.0
-    solver_iterations: int = 50
-    substeps: int = 9
-    cone_friction: bool = False
-
-    @property
-    def label(self) -> str:
-        """A short description, e.g. ``"360 Hz, 50 iterations, friction pyramid"``."""
-        friction = "cone" if self.cone_friction else "pyramid"
-        return f"{round(1.0 / self.time_step)} Hz, {self.solver_iterations} iterations, friction {friction}"
-
-    @property
-    def control_dt(self) -> float:
-        """Control period, s."""
-        return self.time_step * self.substeps
-
-    @classmethod
-    def from_rate(cls, hz: int | None = None, iterations: int | None = None,
-                  cone_friction: bool = False) -> SolverSettings:
-        """Settings at a physics rate, with the default control rate (40 Hz) and solver.
-
-        Args:
-            hz: physics steps per second, a multiple of the control rate (None: the default's, 360).
-            iterations: solver iterations per physics step (None: the default's, 50).
-            cone_friction: PyBullet's friction cone instead of the pyramid (``from_rate(240, cone_friction=True)``
-                is :data:`PHYSICS_V1`).
-
-        Raises:
-            ValueError: a rate that is not a multiple of the control rate, or fewer than 1 iteration.
-        """
-        default = cls()
-        control_hz = round(1.0 / default.control_dt)
-        hz = round(1.0 / default.time_step) if hz is None else hz
-        if hz < control_hz or hz % control_hz:
-            raise ValueError(f"the physics rate must be a multiple of the {control_hz} Hz control rate, got {hz} Hz")
-        iterations = default.solver_iterations if iterations is None else iterations
-        if iterations < 1:
-            raise ValueError(f"solver iterations must be >= 1, got {iterations}")
-        return cls(1.0 / hz, iterations, hz // control_hz, cone_friction)
-
-    def refined(self, factor: int) -> SolverSettings:
-        """The same control rate and solver iterations per step with a ``factor``-times finer
-        physics step: the reference that outcomes must agree with (docs/results.md)."""
-        return SolverSettings(self.time_step / factor, self.solver_iterations, self.substeps * factor,
-                              self.cone_friction)
-
-
-GRAVITY = 9.81
-"""m/s², standard gravity along −z of the world."""
-
-
-PHYSICS_V1 = SolverSettings(time_step=1.0 / 240.0, substeps=6, cone_friction=True)
-"""The solver settings of physics version 1 (``--hz 240 --cone-friction``). With version 3's hands they no longer
-reproduce version 1's rollouts; commit 13c5f89 does."""
-
-PHYSICS_VERSION = 4
-"""Version of what a rollout computes: the hands, scene, solver settings, env step, task and scripted controller.
-
-Bump it in the commit that changes any rollout on purpose (``tests/test_fingerprints.py`` fails until new
-fingerprints are recorded with ``scripts/rollout_fingerprint.py``). The resumable trial logs, the selector's
-datasets, design runs and the no-scoop pose cache carry it, so results of the old physics are re-run or
-refused instead of being mixed with new ones. Files written before it existed count as version 1.
-
-History:
-    1. 240 Hz, 50 iterations, PyBullet's friction cone: 93.6 % agreement with a 4× finer step.
-    2. 360 Hz, 50 iterations, friction pyramid: 98.6 % (docs/results.md). Rollouts of versions 1 and 2
-       replay at commit 13c5f89 (their fingerprints: that commit's docs/fingerprints/rollouts-v2.json and
-       rollouts-v1.json).
-    3. Hands from sources (docs/modelling.md): elastic tendon-driven joints (τ = k(σ·q_closed − q)) whose
-       tendon motor closes in 1 s; SSG fingers that close onto the original scoop; the SoftHand's kinematics,
-       joint ranges and synergy from the public URDF, with an opposable thumb; soft-contact pad friction;
-       an acceleration-limited lift; the controller's close phase 1.2 s and episodes of 200 control steps.
-       Replays at commit 3957bcc (its fingerprints: docs/fingerprints/rollouts-v3.json).
-    4. Damped finger joints (one damping time, 35 ms, at every step) and the scene's settle on the springs;
-       the SoftHand's palm, finger bases and thumb from the URDF's palm link, {H} 30 mm from the heel.
-"""
+from scoop_gym.sim.settings import GRAVITY, SolverSettings
+from scoop_gym.sim.world import ContactReading, World
 
 
 def _connect(gui: bool) -> BulletClient:
@@ -133,8 +41,8 @@ def _connect(gui: bool) -> BulletClient:
         os.close(devnull)
 
 
-class Sim:
-    """One PyBullet world (DIRECT or GUI) with named bodies.
+class Sim(World):
+    """One PyBullet world (DIRECT or GUI) with named bodies: the PyBullet engine behind the envs.
 
     Args:
         gui: open a GUI window (``render_mode="human"``) instead of a headless DIRECT client.
@@ -146,7 +54,10 @@ class Sim:
         self.pb: BulletClient | None = _connect(gui)
         self.gui = gui
         self.bodies: dict[str, int] = {}
+        self._step = self._object_queries = None
         self.reset_world()
+
+    engine = "pybullet"
 
     # -- lifecycle -----------------------------------------------------------------------------
     def reset_world(self) -> None:
@@ -163,6 +74,9 @@ class Sim:
         )
         pb.setGravity(0.0, 0.0, -GRAVITY)
         self.bodies.clear()
+        # Queries bound once per world: BulletClient builds a new partial on every attribute access.
+        self._step = functools.partial(pybullet.stepSimulation, physicsClientId=pb._client)
+        self._object_queries = None
 
     def close(self) -> None:
         """Disconnect the client; safe to call twice."""
@@ -226,3 +140,90 @@ class Sim:
     def remove_state(self, state_id: int) -> None:
         """Free a snapshot."""
         self.client.removeState(state_id)
+
+    # -- the World interface (the env's calls) --------------------------------------------------------
+    @property
+    def physics_step(self):
+        """``stepSimulation`` bound to this client (one physics step per call)."""
+        return self._step
+
+    def add_scene(self, obj, layout) -> None:
+        """Table, wall and object (names ``table``, ``wall``, ``object``) of ``layout``."""
+        from scoop_gym.objects import spawn_object
+        from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, wall_centre
+
+        pb = self.client
+        table = pb.createMultiBody(0.0, pb.createCollisionShape(pybullet.GEOM_PLANE))
+        pb.changeDynamics(table, -1, lateralFriction=TABLE_FRICTION)
+        self.add("table", table)
+        wall_col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=WALL_HALF)
+        wall_vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=WALL_HALF, rgbaColor=(0.8, 0.8, 0.75, 1))
+        wall = pb.createMultiBody(0.0, wall_col, wall_vis, wall_centre(layout).tolist(),
+                                  pybullet.getQuaternionFromEuler([0.0, 0.0, layout.wall_angle]))
+        pb.changeDynamics(wall, -1, lateralFriction=WALL_FRICTION)
+        self.add("wall", wall)
+        body = spawn_object(pb, obj, position_xy=(0.0, 0.0), yaw=layout.object_yaw)
+        inertia = np.asarray(pb.getDynamicsInfo(body, -1)[2]) * (layout.object_mass / obj.mass)
+        pb.changeDynamics(body, -1, mass=layout.object_mass, localInertiaDiagonal=inertia.tolist(),
+                          lateralFriction=layout.object_friction)
+        self.add("object", body)
+        bind = functools.partial(functools.partial, physicsClientId=pb._client)
+        self._object_queries = (bind(pybullet.getBasePositionAndOrientation, body),
+                                bind(pybullet.getBaseVelocity, body), bind(pybullet.getContactPoints, body))
+
+    def add_hand(self, spec, scoop, position, orientation):
+        """The hand as a :class:`~scoop_gym.hands.robot.Robot` on a wrist constraint, named ``hand``."""
+        from scoop_gym.hands.robot import Robot
+
+        return Robot(self, spec, scoop, position, orientation)
+
+    def read_contacts(self, hand, origin) -> ContactReading:
+        """This step's contacts, from ``getContactPoints`` of the hand and of the object."""
+        bodies = self.bodies
+        obj, wall, table = bodies["object"], bodies["wall"], bodies["table"]
+        scoop_link = hand.body.scoop_link
+        hand_contacts = hand.contacts()
+        hand_wall = hand_object = scoop_object = object_table = object_wall = 0.0
+        touching_wall = touching_object = False
+        for c in hand_contacts:  # c[2]: the other body, c[3]: the hand's link, c[9]: the normal force
+            if c[2] == wall:
+                touching_wall = True
+                hand_wall += c[9]
+            elif c[2] == obj:
+                touching_object = True
+                hand_object += c[9]
+                if c[3] == scoop_link:
+                    scoop_object += c[9]
+        for c in self._object_queries[2]():
+            if c[2] == table:
+                object_table += c[9]
+            elif c[2] == wall:
+                object_wall += c[9]
+        return ContactReading(hand_wall, hand_object, scoop_object if scoop_link is not None else None,
+                              object_table, object_wall, touching_wall, touching_object,
+                              hand.wrench(hand_contacts, origin))
+
+    def object_pose(self) -> tuple:
+        """``getBasePositionAndOrientation`` of the object: its inertial frame (centre of mass, principal axes)."""
+        return self._object_queries[0]()
+
+    def object_velocity(self) -> tuple:
+        """Linear velocity of the object's centre of mass, m/s (world)."""
+        return self._object_queries[1]()[0]
+
+    def capture_depth(self, camera, eye, target, up=(0.0, 0.0, 1.0)):
+        """A depth frame from PyBullet's headless TinyRenderer (:func:`scoop_gym.perception.camera.capture`)."""
+        from scoop_gym.perception.camera import capture
+
+        return capture(self.client, camera, eye, target, up)
+
+    def render_rgb(self, layout) -> np.ndarray:
+        """A side view along the wall, a little from the room side (TinyRenderer, 320×240)."""
+        pb = self.client
+        # The scoop between wall and object stays visible.
+        target = layout.from_wall([-0.07, 0.0, 0.08])
+        view = pb.computeViewMatrixFromYawPitchRoll(target.tolist(), 0.45, math.degrees(layout.wall_angle) - 20.0,
+                                                    -15.0, 0.0, 2)
+        proj = pb.computeProjectionMatrixFOV(50.0, 4.0 / 3.0, 0.05, 3.0)
+        _, _, rgba, _, _ = pb.getCameraImage(320, 240, view, proj, renderer=pybullet.ER_TINY_RENDERER)
+        return np.asarray(rgba, dtype=np.uint8).reshape(240, 320, 4)[:, :, :3]

@@ -1,0 +1,275 @@
+"""The MuJoCo world and hand behind the envs (:class:`~scoop_gym.sim.world.World`, ``engine="mujoco"``).
+
+A world's spec is rebuilt per episode (``reset_world``) and compiled when the hand is added; compiling a
+scene takes about a millisecond. Stepping is ``mj_step`` on one ``MjData``: the same seed gives the same
+rollout bit for bit on one build of MuJoCo and one CPU.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from scoop_gym.sim.mujoco import model as build
+from scoop_gym.sim.mujoco.contacts import Surface, pair_parameters
+from scoop_gym.sim.settings import SolverSettings
+from scoop_gym.sim.world import ContactReading, Hand, World
+
+OWNERS = ("none", "hand", "object", "table", "wall")
+_HAND, _OBJECT, _TABLE, _WALL = 1, 2, 3, 4
+
+
+class MujocoHand(Hand):
+    """The hand in a compiled MuJoCo world: the wrist's target, the tendon motor, the readings."""
+
+    def __init__(self, world: MujocoWorld, spec, scoop, layout: build.HandModel, position, orientation):
+        self.world = world
+        self.spec = spec
+        self.scoop = scoop
+        m = world.model
+        self._data = world.data
+        self._root = m.body("hand").id
+        # The wrist's slides: their velocities are {H}'s (world axes); their servos' ctrl is the target's
+        # displacement from the start pose.
+        self._slide_velocity = int(m.jnt_dofadr[m.joint("wrist_x").id])
+        self._wrist_ctrl = m.actuator("wrist_x").id
+        self._start = np.asarray(position, dtype=float)
+        qpos = [int(m.jnt_qposadr[m.joint(n).id]) for n in layout.joints]
+        self._ctrl = np.array([m.actuator(n).id for n in layout.actuators])
+        self._closed = np.asarray(layout.closed, dtype=float)
+        active = ~np.asarray(layout.passive, dtype=bool)
+        self._active_qpos = np.asarray(qpos)[active]
+        self._active_closed = self._closed[active]
+        self._hinge_qpos = None if layout.hinge is None else int(m.jnt_qposadr[m.joint(layout.hinge).id])
+        self._plate = None if layout.plate_body is None else m.body(layout.plate_body).id
+        if layout.hinge is not None:
+            self._data.ctrl[m.actuator(layout.hinge).id] = spec.hinge_stop
+        self.mass = layout.mass
+        self.orientation = tuple(orientation)
+        self.target = np.asarray(position, dtype=float)
+        self.sigma = 0.0
+        self.tendon = 0.0
+        self._tendon_rate = world.settings.time_step / spec.closure_time
+
+    # -- commands --------------------------------------------------------------------------------
+    def set_closure(self, sigma: float) -> None:
+        self.sigma = min(max(float(sigma), 0.0), 1.0)
+
+    def drive_step(self) -> None:
+        """Before one physics step: the tendon motor moves toward the command at its speed, and each finger's
+        spring reference follows it (σ·q_closed)."""
+        error = self.sigma - self.tendon
+        if error != 0.0:
+            rate = self._tendon_rate
+            self.tendon = self.sigma if abs(error) <= rate else self.tendon + (rate if error > 0 else -rate)
+            self._data.ctrl[self._ctrl] = self.tendon * self._closed
+
+    def glide_wrist(self, end, substeps: int, step) -> None:
+        start = self.target - self._start
+        delta = np.asarray(end, dtype=float) - self.target
+        ctrl = self._data.ctrl
+        i = self._wrist_ctrl
+        for k in range(1, substeps + 1):
+            ctrl[i:i + 3] = start + delta * (k / substeps)
+            self.drive_step()
+            step()
+        self.target = self._start + ctrl[i:i + 3]
+
+    def hold(self, steps: int, step) -> None:
+        for _ in range(steps):
+            self.drive_step()
+            step()
+
+    # -- readings -------------------------------------------------------------------------------
+    def position(self) -> np.ndarray:
+        return self._data.xpos[self._root].copy()
+
+    def velocity(self) -> np.ndarray:
+        i = self._slide_velocity
+        return self._data.qvel[i:i + 3].copy()
+
+    def closure_and_hinge(self) -> tuple[float, float]:
+        q = self._data.qpos
+        closure = float(np.mean(q[self._active_qpos] / self._active_closed))
+        return closure, (0.0 if self._hinge_qpos is None else float(q[self._hinge_qpos]))
+
+    def scoop_tip(self) -> np.ndarray | None:
+        if self._plate is None:
+            return None
+        d = self._data
+        return d.xpos[self._plate] + d.xmat[self._plate].reshape(3, 3)[:, 2] * self.scoop.length
+
+
+class MujocoWorld(World):
+    """A table, a wall, an object and a hand in one MuJoCo model.
+
+    Args:
+        gui: not available (MuJoCo renders off-screen here, ``render_mode="rgb_array"``).
+        settings: solver settings (the physics step and control rate; ``cone_friction`` picks MuJoCo's elliptic
+            cone, else its friction pyramid; ``solver_iterations`` is PyBullet's and not used: Newton's method
+            iterates to MuJoCo's tolerance).
+    """
+
+    engine = "mujoco"
+
+    def __init__(self, gui: bool = False, settings: SolverSettings | None = None):
+        if gui:
+            raise ValueError("render_mode='human' opens PyBullet's GUI; with engine='mujoco' use 'rgb_array'")
+        self.settings = settings or SolverSettings()
+        self.model = self.data = None
+        self._renderer = None
+        self.reset_world()
+
+    def reset_world(self) -> None:
+        self._spec = build.new_spec(self.settings)
+        self._surfaces: list[Surface] = []
+        self._layout = None
+        self._object_mass = self._hand_mass = 0.0
+        self.model = self.data = None
+        self.hand: MujocoHand | None = None
+        self._close_renderer()
+
+    def close(self) -> None:
+        self._close_renderer()
+        self.model = self.data = None
+
+    # -- building ---------------------------------------------------------------------------------
+    def add_scene(self, obj, layout) -> None:
+        from scoop_gym.objects.builder import ROLLING_FRICTION, SPINNING_FRICTION
+        from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, wall_centre
+
+        self._surfaces += build.add_table_and_wall(self._spec, layout, WALL_HALF, wall_centre(layout),
+                                                   TABLE_FRICTION, WALL_FRICTION)
+        self._surfaces += build.add_object(self._spec, obj, layout, ROLLING_FRICTION, SPINNING_FRICTION)
+        self._object_mass = layout.object_mass
+        self._layout = layout
+        self._compile()
+
+    def add_hand(self, spec, scoop, position, orientation) -> MujocoHand:
+        if self.hand is not None:
+            raise RuntimeError("this world has a hand already; reset_world() first")
+        hand = build.add_hand(self._spec, spec, scoop, position, orientation)
+        self._surfaces += hand.surfaces
+        self._hand_mass = hand.mass
+        self._compile()
+        self.hand = MujocoHand(self, spec, scoop, hand, position, orientation)
+        return self.hand
+
+    def _compile(self) -> None:
+        """Add the contact pairs and compile: a fresh model and data (with the scene at rest, the hand open)."""
+        spec = self._spec
+        for pair in list(spec.pairs):
+            spec.delete(pair)
+        surfaces = self._surfaces
+        dt = self.settings.time_step
+        for i, a in enumerate(surfaces):
+            for b in surfaces[i + 1:]:
+                if {a.owner, b.owner} in ({"table", "wall"},) or a.owner == b.owner:
+                    continue
+                spec.add_pair(geomname1=a.geom, geomname2=b.geom, **pair_parameters(a, b, dt))
+        self._close_renderer()
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_forward(self.model, self.data)
+        m = self.model
+        owner = np.zeros(m.ngeom, dtype=np.int8)
+        plate = np.zeros(m.ngeom, dtype=bool)
+        for s in surfaces:
+            gid = m.geom(s.geom).id
+            owner[gid] = OWNERS.index(s.owner)
+            plate[gid] = s.plate
+        self._owner, self._plate = owner, plate
+        self._object = m.body("object").id
+        self._force = np.zeros(6)
+        self._step = self._stepper()
+
+    def _stepper(self):
+        model, data, step = self.model, self.data, mujoco.mj_step
+
+        def physics_step() -> None:
+            step(model, data)
+        return physics_step
+
+    @property
+    def physics_step(self):
+        return self._step
+
+    # -- readings -------------------------------------------------------------------------------
+    def read_contacts(self, hand, origin) -> ContactReading:
+        m, d = self.model, self.data
+        n = d.ncon
+        hand_wall = hand_object = scoop_object = object_table = object_wall = 0.0
+        touching_wall = touching_object = False
+        wrench = np.zeros(6)
+        if n:
+            contacts = d.contact
+            geoms = contacts.geom[:n]
+            owners = self._owner[geoms]
+            plate = self._plate[geoms].any(axis=1)
+            force = self._force
+            forces = np.empty((n, 3))
+            for i in range(n):
+                mujoco.mj_contactForce(m, d, i, force)
+                forces[i] = force[:3]
+            # World-frame force on each pair's second geom (the contact frame's rows are its axes).
+            world = np.einsum("nij,ni->nj", contacts.frame[:n].reshape(n, 3, 3), forces)
+            normal = forces[:, 0]
+            on_hand = owners == _HAND
+            hand_rows = on_hand.any(axis=1)
+            if hand_rows.any():
+                sign = np.where(on_hand[:, 1], 1.0, -1.0)[hand_rows]
+                f = world[hand_rows] * sign[:, None]
+                r = contacts.pos[:n][hand_rows] - np.asarray(origin, dtype=float)
+                wrench[:3] = f.sum(axis=0)
+                wrench[3:] = (r[:, [1, 2, 0]] * f[:, [2, 0, 1]] - r[:, [2, 0, 1]] * f[:, [1, 2, 0]]).sum(axis=0)
+                other = owners[hand_rows].sum(axis=1) - _HAND
+                on_wall, on_object = other == _WALL, other == _OBJECT
+                touching_wall, touching_object = bool(on_wall.any()), bool(on_object.any())
+                hand_normal = normal[hand_rows]
+                hand_wall = float(hand_normal[on_wall].sum())
+                hand_object = float(hand_normal[on_object].sum())
+                scoop_object = float(hand_normal[on_object & plate[hand_rows]].sum())
+            object_rows = ~hand_rows & (owners == _OBJECT).any(axis=1)
+            if object_rows.any():
+                other = owners[object_rows].sum(axis=1) - _OBJECT
+                object_table = float(normal[object_rows][other == _TABLE].sum())
+                object_wall = float(normal[object_rows][other == _WALL].sum())
+        scoop = scoop_object if hand is not None and hand.scoop is not None else None
+        return ContactReading(hand_wall, hand_object, scoop, object_table, object_wall, touching_wall,
+                              touching_object, wrench)
+
+    def object_pose(self) -> tuple:
+        d, i = self.data, self._object
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, d.ximat[i])
+        w, x, y, z = quat
+        return tuple(d.xipos[i].tolist()), (x, y, z, w)
+
+    def object_velocity(self) -> tuple:
+        velocity = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self._object, velocity, 0)
+        return tuple(velocity[3:].tolist())  # (angular, linear) at the centre of mass, world axes
+
+    # -- images ---------------------------------------------------------------------------------
+    def capture_depth(self, camera, eye, target, up=(0.0, 0.0, 1.0)):
+        from scoop_gym.sim.mujoco.render import ray_depth
+
+        return ray_depth(self.model, self.data, camera, eye, target, up)
+
+    def render_rgb(self, layout) -> np.ndarray:
+        from scoop_gym.sim.mujoco.render import side_view
+
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, 240, 320)
+        return side_view(self._renderer, self.data, layout)
+
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __del__(self):
+        try:
+            self._close_renderer()
+        except Exception:  # interpreter shutdown: the GL context may be gone already
+            pass

@@ -1,0 +1,154 @@
+"""The engine boundary: what the envs ask of a physics engine.
+
+One :class:`World` per env holds one engine's scene; :func:`scoop_gym.sim.make_world` picks the engine
+(``"pybullet"``, the default, or ``"mujoco"``). Everything above this boundary — the task, the controller,
+observations, rewards, ``info`` — is the same code for both. A world is built per episode in a fixed order:
+:meth:`World.reset_world`, :meth:`World.add_scene`, optionally :meth:`World.capture_depth` (the camera looks
+before the hand is in view), :meth:`World.add_hand`; then the env steps it and reads it.
+
+Frames and units: world frame z up, the table at z = 0; metres, kilograms, seconds, newtons; quaternions
+(x, y, z, w).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ContactReading:
+    """The hand's and the object's contacts after one physics step.
+
+    Attributes:
+        hand_wall: summed normal force between hand (scoop included) and wall, N.
+        hand_object: summed normal force between hand (scoop included) and object, N.
+        scoop_object: the part of ``hand_object`` on the scoop plate, N; None without a scoop.
+        object_table: summed normal force between object and table, N.
+        object_wall: summed normal force between object and wall, N.
+        touching_wall: the hand touches the wall (any contact point, even at zero force).
+        touching_object: the hand touches the object.
+        wrench: the external wrench on the hand through its contacts, (6,): force (N) and torque about
+            {H}'s origin (N·m), world axes — the reading of a gravity-compensated wrist F/T sensor in
+            quasi-static motion (docs/modelling.md).
+    """
+
+    hand_wall: float
+    hand_object: float
+    scoop_object: float | None
+    object_table: float
+    object_wall: float
+    touching_wall: bool
+    touching_object: bool
+    wrench: np.ndarray
+
+    def forces(self) -> dict[str, float]:
+        """The normal forces as ``info["contact_forces"]`` reports them."""
+        forces = {"hand_wall": self.hand_wall, "hand_object": self.hand_object,
+                  "object_table": self.object_table, "object_wall": self.object_wall}
+        if self.scoop_object is not None:
+            forces["scoop_object"] = self.scoop_object
+        return forces
+
+
+class Hand(ABC):
+    """A hand with its scoop on a floating wrist, as the env drives it.
+
+    The wrist target moves every physics step (:meth:`glide_wrist`); the fingers follow a tendon
+    (synergy) motor that tracks the commanded closure at finite speed (``HandSpec.closure_time``).
+
+    Attributes:
+        target: the wrist target, {H} origin, m (world).
+        sigma: the commanded closure ∈ [0, 1].
+    """
+
+    target: np.ndarray
+    sigma: float
+
+    @abstractmethod
+    def set_closure(self, sigma: float) -> None:
+        """Command closure ``sigma`` ∈ [0, 1] (0 open, 1 closed)."""
+
+    @abstractmethod
+    def glide_wrist(self, end, substeps: int, step) -> None:
+        """Move the wrist target to ``end`` (m, world) in ``substeps`` equal increments, one physics step
+        (``step()``) after each, the finger drives updated before each."""
+
+    @abstractmethod
+    def hold(self, steps: int, step) -> None:
+        """``steps`` physics steps with the wrist target and the closure command unchanged."""
+
+    @abstractmethod
+    def position(self) -> np.ndarray:
+        """{H} origin, m (world)."""
+
+    @abstractmethod
+    def velocity(self) -> np.ndarray:
+        """Linear velocity of {H}'s origin, m/s (world)."""
+
+    @abstractmethod
+    def closure_and_hinge(self) -> tuple[float, float]:
+        """Measured closure (mean over the driven joints of angle / closed angle) and the scoop hinge's
+        deflection, rad (0 without a scoop)."""
+
+    @abstractmethod
+    def scoop_tip(self) -> np.ndarray | None:
+        """World position of the centre of the scoop's free edge, m, or None without a scoop."""
+
+
+class World(ABC):
+    """One engine's world: a table, a wall, an object and a hand.
+
+    Attributes:
+        engine: the engine's name (``"pybullet"`` or ``"mujoco"``).
+        settings: the :class:`~scoop_gym.sim.settings.SolverSettings`.
+    """
+
+    engine: str
+
+    @abstractmethod
+    def reset_world(self) -> None:
+        """Remove everything: the next episode starts from an empty world (a deterministic reset)."""
+
+    @abstractmethod
+    def add_scene(self, obj, layout) -> None:
+        """Add the table, the wall of ``layout`` (a :class:`~scoop_gym.scene.scene.SceneLayout`) and the object
+        ``obj`` (an :class:`~scoop_gym.objects.ObjectSpec`) at its resting pose, with the layout's mass and
+        friction."""
+
+    @abstractmethod
+    def add_hand(self, spec, scoop, position, orientation) -> Hand:
+        """Add the hand ``spec`` (a :class:`~scoop_gym.hands.base.HandSpec`) with ``scoop`` (a
+        :class:`~scoop_gym.design.scoop.ScoopDesign` or None), {H} at ``position`` (m) and ``orientation``
+        (quaternion), fingers open, the wrist target there."""
+
+    @property
+    @abstractmethod
+    def physics_step(self):
+        """A callable without arguments that advances one physics step."""
+
+    @abstractmethod
+    def read_contacts(self, hand: Hand, origin) -> ContactReading:
+        """This step's contacts; ``origin`` is {H}'s origin (m, world) for the wrench's torques."""
+
+    @abstractmethod
+    def object_pose(self) -> tuple:
+        """The object's centre of mass (m) and the orientation of its principal axes (quaternion), world."""
+
+    @abstractmethod
+    def object_velocity(self) -> tuple:
+        """Linear velocity of the object's centre of mass, m/s (world)."""
+
+    @abstractmethod
+    def capture_depth(self, camera, eye, target, up=(0.0, 0.0, 1.0)):
+        """One depth image (a :class:`~scoop_gym.perception.camera.DepthFrame`) of what is in the world."""
+
+    @abstractmethod
+    def render_rgb(self, layout) -> np.ndarray:
+        """A 240×320×3 uint8 image: a side view along the wall, a little from the room side."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Free the engine's resources; safe to call twice."""
