@@ -10,7 +10,7 @@ LOCK := requirements.lock
 # PIP_ARGS="--extra-index-url https://download.pytorch.org/whl/cpu".
 PIP_ARGS ?= $(if $(wildcard /opt/wheels/torch-*),--find-links /opt/wheels)
 # The extras the lock holds (all of them); `make lock` resolves pyproject.toml's ranges with these.
-EXTRAS := test rl learn ray
+EXTRAS := test rl learn ray mujoco
 # Reinstall only when the lock or pyproject.toml changes (or the venv is new).
 STAMP := $(VENV)/.installed-stamp
 

@@ -53,10 +53,12 @@ FULL = PipelineBudget(design_pairs=None, orientations=6, train_scenes=10, train_
 
 
 def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0, workers: int = 2,
-                 progress: bool = True, budget: PipelineBudget | None = None) -> dict:
+                 progress: bool = True, budget: PipelineBudget | None = None, engine: str = "pybullet") -> dict:
     """Run every step for ``hand`` into ``out``; returns the figures of the report.
 
-    ``budget`` overrides the sizes of ``quick`` (:data:`QUICK`) or the full run (:data:`FULL`).
+    ``budget`` overrides the sizes of ``quick`` (:data:`QUICK`) or the full run (:data:`FULL`). ``engine`` is
+    the physics engine of every dynamic step (the datasets' trials and Exp 3's); the design and clustering are
+    quasi-static.
     """
     from scoop_gym.agents.cluster import run_cluster
     from scoop_gym.agents.design.runner import DesignSettings, run_design
@@ -90,7 +92,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     scoops = f"{clustered.files['catalog']},{original}"
     step("collect")
     collect(CollectSettings(hand=hand, scoops=scoops, objects="training", entries_per_object=budget.train_scenes,
-                            trials=budget.train_trials, augment=budget.augment, seed=seed),
+                            trials=budget.train_trials, augment=budget.augment, seed=seed, engine=engine),
             out / "data", workers=workers, progress=progress)
     done("collect")
     step("train")
@@ -103,7 +105,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     done("train")
     step("novel")
     collect(CollectSettings(hand=hand, scoops=scoops, objects="novel", entries_per_object=budget.novel_scenes,
-                            trials=budget.novel_trials, augment=0, seed=seed + 1),
+                            trials=budget.novel_trials, augment=0, seed=seed + 1, engine=engine),
             out / "novel-data", workers=workers, progress=progress)
     result = evaluate_selection(fit.model, data, load_dataset(out / "novel-data"), reference=original)
     selection_md = report(result)
@@ -114,7 +116,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
     done("experiments")
 
     feasible = sum(r["feasible"] for r in rows)
-    lines = [f"# scoop_gym pipeline — {hand} ({'quick' if quick else 'full'})", "",
+    lines = [f"# scoop_gym pipeline — {hand} ({'quick' if quick else 'full'}, {engine})", "",
              "| step | result | seconds |", "|---|---|---|",
              f"| design | {len(rows)} object–wall pairs, {feasible} feasible (`design/designs.jsonl`) "
              f"| {times['design']:.0f} |",
@@ -127,8 +129,9 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
              f"| experiments | {'; '.join(experiments['summary'])} | {times['experiments']:.0f} |",
              "", clustered.table, "", selection_md, *experiments["reports"]]
     atomic_write_text(out / "report.md", "\n".join(lines) + "\n")
-    return {"hand": hand, "quick": quick, "seconds": times, "pairs": len(rows), "k": clustered.result.k,
-            "checkpoint": str(checkpoint), "selection": result, "experiments": experiments["results"]}
+    return {"hand": hand, "quick": quick, "engine": engine, "seconds": times, "pairs": len(rows),
+            "k": clustered.result.k, "checkpoint": str(checkpoint), "selection": result,
+            "experiments": experiments["results"]}
 
 
 def _experiments(model, train, novel: Path, budget: PipelineBudget, seed: int, workers: int, progress: bool) -> dict:

@@ -349,7 +349,8 @@ def run(quick: bool = False, solver=None, engines=("pybullet",)) -> dict:
     from scoop_gym.sim.settings import SolverSettings
 
     physics = vars(solver or SolverSettings())
-    result: dict = {"machine": machine_info(), "provenance": {**result_stamp(), "lock": describe()["lock"]},
+    stamp = {k: v for e in engines for k, v in result_stamp(e).items()}
+    result: dict = {"machine": machine_info(), "provenance": {**stamp, "lock": describe()["lock"]},
                     "quick": bool(quick), "physics": physics, "engines": engines, "trials": [],
                     "env_overhead": [], "grasp_overhead": [], "pool": None}
     # Interleaved per hand, so that the engines' figures fall in the same stretch of the machine's load.

@@ -90,15 +90,19 @@ LEGACY_STAMP = {"physics_version": 1, "dependencies": UNRECORDED}
 """What a stored result without those fields is taken to be (``jsonl.pin_settings``' ``legacy``)."""
 
 
-def result_stamp() -> dict[str, int | str]:
+def result_stamp(engine: str = "pybullet") -> dict[str, int | str]:
     """What every stored result records of the code and environment that made it.
 
-    ``{"physics_version": PHYSICS_VERSION, "dependencies": dependency_set_id()}``: a resume, a cache or a
-    comparison with another stamp runs again (or refuses) instead of mixing.
+    ``{"physics_version": PHYSICS_VERSION, "dependencies": dependency_set_id()}``, and for results of the MuJoCo
+    engine ``"mujoco_model_version"`` too: a resume, a cache or a comparison with another stamp runs again (or
+    refuses) instead of mixing.
     """
-    from scoop_gym.sim.settings import PHYSICS_VERSION
+    from scoop_gym.sim.settings import MUJOCO_MODEL_VERSION, PHYSICS_VERSION
 
-    return {"physics_version": PHYSICS_VERSION, "dependencies": dependency_set_id()}
+    stamp: dict[str, int | str] = {"physics_version": PHYSICS_VERSION, "dependencies": dependency_set_id()}
+    if engine == "mujoco":
+        stamp["mujoco_model_version"] = MUJOCO_MODEL_VERSION
+    return stamp
 
 
 def describe() -> dict[str, str | bool | None]:

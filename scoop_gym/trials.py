@@ -73,8 +73,9 @@ class TrialSpec:
             fields.append(self.hand_pose.to_dict())
         if self.engine != DEFAULT_ENGINE:  # appended only for MuJoCo: PyBullet keys of older logs stay valid
             fields.append(self.engine)
-        # Physics version and dependency set: logs of other physics or other releases run again, never reused.
-        fields.append(result_stamp())
+        # Physics version and dependency set (and the MuJoCo port's version): logs of other physics or other
+        # releases run again, never reused.
+        fields.append(result_stamp(self.engine))
         text = json.dumps(fields, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:20]
 

@@ -4,7 +4,8 @@
 the same varied trial list at the chosen settings and at a 4× finer reference (time step / 4,
 the same solver iterations per step, the same control rate), compared trial by trial.
 ``reset_memory`` answers "do long runs leak?": resident memory over thousands of resets that
-swap scoops and objects.
+swap scoops and objects. ``engine_agreement`` answers "do PyBullet and MuJoCo tell the same story?":
+the same trials on both engines, compared per (object, scoop) cell and in their conclusions.
 
 ``scoop-gym validate`` runs both and prints the figures quoted in docs/results.md.
 ``rollout_fingerprints`` answers "did a refactor change the physics?": a hash of every
@@ -17,6 +18,7 @@ import gc
 import hashlib
 import itertools
 import json
+import math
 import os
 import platform
 import time
@@ -36,21 +38,23 @@ AGREEMENT_OBJECTS = "foam_ball,wooden_ball,drink_can,tea_box,coffee_mug,plush_to
 
 
 def study_outcomes(settings: SolverSettings | None, trials: int = 1, wall_angles=(0.4, 2.0),
-                   workers: int | None = None, progress: bool = False) -> list:
+                   workers: int | None = None, progress: bool = False, engine: str = "pybullet") -> list:
     """The solver study's trials (:data:`AGREEMENT_CONDITIONS` × :data:`AGREEMENT_OBJECTS` × ``wall_angles`` ×
-    ``trials`` seeds) run at ``settings``, in a fixed order, so that two runs compare trial by trial."""
+    ``trials`` seeds) run at ``settings`` on ``engine``, in a fixed order, so that two runs compare trial by
+    trial."""
     from scoop_gym.trials import run_trials
 
     outcomes = []
     for hand, scoops in AGREEMENT_CONDITIONS.items():
         outcomes += run_trials(hand, scoops, AGREEMENT_OBJECTS, trials=trials, seed=0, wall_angles=list(wall_angles),
-                               workers=workers, progress=progress, solver=settings)
+                               workers=workers, progress=progress, solver=settings, engine=engine)
     return outcomes
 
 
 def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, trials: int = 1,
-                     wall_angles=(0.4, 2.0), workers: int | None = None, progress: bool = False) -> dict:
-    """Outcome agreement between ``settings`` and a ``factor``-times finer reference.
+                     wall_angles=(0.4, 2.0), workers: int | None = None, progress: bool = False,
+                     engine: str = "pybullet") -> dict:
+    """Outcome agreement between ``settings`` and a ``factor``-times finer reference, on ``engine``.
 
     Args:
         settings: the settings under test (default: the env's).
@@ -70,12 +74,12 @@ def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, tr
     results, seconds = {}, {}
     for name, solver in (("settings", settings), ("reference", reference)):
         start = time.perf_counter()
-        results[name] = study_outcomes(solver, trials, wall_angles, workers, progress)
+        results[name] = study_outcomes(solver, trials, wall_angles, workers, progress, engine)
         seconds[name] = time.perf_counter() - start
     pairs = list(zip(results["settings"], results["reference"], strict=True))
     same = [a.success == b.success for a, b in pairs]
     return {
-        "settings": settings.__dict__, "reference": reference.__dict__, "trials": len(pairs),
+        "engine": engine, "settings": settings.__dict__, "reference": reference.__dict__, "trials": len(pairs),
         "agreement": float(np.mean(same)),
         "successes": sum(a.success for a, _ in pairs), "reference_successes": sum(b.success for _, b in pairs),
         "seconds": seconds["settings"], "reference_seconds": seconds["reference"],
@@ -83,6 +87,152 @@ def solver_agreement(settings: SolverSettings | None = None, factor: int = 4, tr
                            "wall_angle": a.wall_angle, "success": a.success, "reference_success": b.success}
                           for a, b in pairs if a.success != b.success],
     }
+
+
+ENGINE_WALL_ANGLES = 4
+"""Wall angles per cell of the engine study: evenly spaced in [0, 2π)."""
+
+CELL_TOLERANCE = 0.15
+"""The largest gap between the engines' success rates of one (object, scoop) cell that counts as agreeing."""
+
+
+def engine_agreement(hands=("ssg", "softhand"), objects: str = "training", trials: int = 5,
+                     wall_angles: int = ENGINE_WALL_ANGLES, workers: int | None = None, progress: bool = False,
+                     log_dir: str | os.PathLike | None = None) -> dict:
+    """PyBullet against MuJoCo on the same trials: ``objects`` × every catalog scoop and none × ``wall_angles``
+    × ``trials`` seeds per hand, both engines.
+
+    Per (hand, object, scoop) cell: each engine's success rate, their gap and whether it is within
+    :data:`CELL_TOLERANCE`. Per hand: the scoops that beat none on each engine (a higher mean success rate over
+    the objects) and each object's best scoop on each engine, and whether they are the same.
+
+    Args:
+        log_dir: a folder for the trials' resumable logs (one per hand and engine); None runs without logs.
+
+    Returns:
+        ``{"cells": [...], "hands": {hand: {...}}, "agreement": fraction of cells within the tolerance,
+        "trial_agreement": fraction of trials (same seed, scene and scoop) with the same outcome, "seconds":
+        {engine: wall time}}``.
+    """
+    from scoop_gym.design import CATALOGS, NO_SCOOP_NAME
+    from scoop_gym.trials import run_trials
+
+    angles = [2.0 * math.pi * k / wall_angles for k in range(wall_angles)]
+    cells, per_hand, seconds, same_trials, n_trials = [], {}, {"pybullet": 0.0, "mujoco": 0.0}, 0, 0
+    for hand in hands:
+        scoops = ",".join([*CATALOGS[hand], NO_SCOOP_NAME])
+        runs = {}
+        for engine in ("pybullet", "mujoco"):
+            log = None if log_dir is None else Path(log_dir) / f"{hand}-{engine}.trials.jsonl"
+            if log is not None:
+                log.parent.mkdir(parents=True, exist_ok=True)
+            start = time.perf_counter()
+            runs[engine] = run_trials(hand, scoops, objects, trials=trials, seed=0, wall_angles=angles,
+                                      workers=workers, progress=progress, log=log, engine=engine)
+            seconds[engine] += time.perf_counter() - start
+        pairs = list(zip(runs["pybullet"], runs["mujoco"], strict=True))
+        same_trials += sum(a.success == b.success for a, b in pairs)
+        n_trials += len(pairs)
+        rates: dict[str, dict[tuple[str, str], float]] = {}
+        for engine, outcomes in runs.items():
+            groups: dict[tuple[str, str], list[bool]] = {}
+            for o in outcomes:
+                groups.setdefault((o.object, o.scoop), []).append(o.success)
+            rates[engine] = {key: float(np.mean(v)) for key, v in groups.items()}
+        hand_cells = []
+        for (obj, scoop), rate in rates["pybullet"].items():
+            other = rates["mujoco"][(obj, scoop)]
+            hand_cells.append({"hand": hand, "object": obj, "scoop": scoop, "pybullet": rate, "mujoco": other,
+                               "gap": abs(rate - other), "agree": abs(rate - other) <= CELL_TOLERANCE + 1e-12})
+        cells += hand_cells
+        per_hand[hand] = _engine_conclusions(hand_cells, NO_SCOOP_NAME)
+    return {"hands": per_hand, "cells": cells, "agreement": float(np.mean([c["agree"] for c in cells])),
+            "trial_agreement": same_trials / n_trials, "tolerance": CELL_TOLERANCE, "trials_per_cell":
+            trials * wall_angles, "seconds": seconds}
+
+
+def _engine_conclusions(cells: list[dict], none: str) -> dict:
+    """The conclusions each engine draws from one hand's cells: which scoops beat none, each object's best."""
+    out: dict = {"agreement": float(np.mean([c["agree"] for c in cells]))}
+    for engine in ("pybullet", "mujoco"):
+        mean = {}
+        for c in cells:
+            mean.setdefault(c["scoop"], []).append(c[engine])
+        mean = {k: float(np.mean(v)) for k, v in mean.items()}
+        top = {}
+        for c in cells:
+            top[c["object"]] = max(top.get(c["object"], 0.0), c[engine])
+        best = {obj: sorted(c["scoop"] for c in cells if c["object"] == obj and rate > 0 and c[engine] == rate)
+                for obj, rate in top.items()}  # every scoop tied at the top; [] where none succeeds
+        out[engine] = {"mean_success": mean,
+                       "beat_none": sorted(k for k, v in mean.items() if k != none and v > mean[none]),
+                       "best_scoops": best}
+    out["same_beat_none"] = out["pybullet"]["beat_none"] == out["mujoco"]["beat_none"]
+    pb, mj = out["pybullet"]["best_scoops"], out["mujoco"]["best_scoops"]
+    # The same best scoop: a scoop at the top on both engines, or none succeeding on either.
+    out["same_best_scoop"] = float(np.mean([(not pb[o] and not mj[o]) or bool(set(pb[o]) & set(mj[o]))
+                                            for o in pb]))
+    return out
+
+
+def engine_table(result: dict) -> str:
+    """A markdown table of :func:`engine_agreement`'s cells: success rate per engine, one row per object and
+    hand, one column pair per scoop."""
+    lines = []
+    for hand, summary in result["hands"].items():
+        cells = [c for c in result["cells"] if c["hand"] == hand]
+        scoops = list(dict.fromkeys(c["scoop"] for c in cells))
+        objects = list(dict.fromkeys(c["object"] for c in cells))
+        by = {(c["object"], c["scoop"]): c for c in cells}
+        lines += [f"**{hand}**: {100 * summary['agreement']:.0f} % of cells within "
+                  f"{100 * result['tolerance']:.0f} points (PyBullet / MuJoCo success, %)", "",
+                  "| object | " + " | ".join(scoops) + " |", "|---|" + "---|" * len(scoops)]
+        for obj in objects:
+            row = []
+            for scoop in scoops:
+                c = by[(obj, scoop)]
+                mark = "" if c["agree"] else " ✗"
+                row.append(f"{100 * c['pybullet']:.0f} / {100 * c['mujoco']:.0f}{mark}")
+            lines.append(f"| {obj} | " + " | ".join(row) + " |")
+        pb, mj = summary["pybullet"]["mean_success"], summary["mujoco"]["mean_success"]
+        means = [f"{100 * pb[s]:.0f} / {100 * mj[s]:.0f}" for s in scoops]
+        lines += ["| mean | " + " | ".join(means) + " |", "",
+                  f"Scoops that beat none: PyBullet {summary['pybullet']['beat_none']}, MuJoCo "
+                  f"{summary['mujoco']['beat_none']}; the same best scoop on "
+                  f"{100 * summary['same_best_scoop']:.0f} % of objects.", ""]
+    return "\n".join(lines)
+
+
+def engine_plot(result: dict) -> bytes:
+    """PNG: each cell's MuJoCo success rate against PyBullet's, per hand, with the tolerance band."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    hands = list(result["hands"])
+    fig = Figure(figsize=(4.5 * len(hands), 4.2))
+    FigureCanvasAgg(fig)
+    for i, hand in enumerate(hands):
+        ax = fig.add_subplot(1, len(hands), i + 1)
+        cells = [c for c in result["cells"] if c["hand"] == hand]
+        band = result["tolerance"]
+        ax.fill_between([0, 1], [-band, 1 - band], [band, 1 + band], color="0.9", label=f"±{100 * band:.0f} points")
+        ax.plot([0, 1], [0, 1], color="0.6", lw=0.8)
+        for agree, color in ((True, "tab:blue"), (False, "tab:red")):
+            pts = [c for c in cells if c["agree"] == agree]
+            ax.scatter([c["pybullet"] for c in pts], [c["mujoco"] for c in pts], s=18, color=color, alpha=0.7,
+                       label="within" if agree else "outside")
+        ax.set_xlim(-0.05, 1.05)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel("PyBullet success rate")
+        ax.set_ylabel("MuJoCo success rate")
+        ax.set_title(f"{hand}: {100 * result['hands'][hand]['agreement']:.0f} % of cells agree")
+        ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return buf.getvalue()
 
 
 def reset_memory(resets: int = 2000, hand: str = "ssg", warmup: int = 100) -> dict:
@@ -133,12 +283,13 @@ def fingerprint_key(hand: str, scoop: str | None, obj: str, seed: int) -> str:
     return f"{hand}/{scoop}/{obj}/{seed}"
 
 
-def rollout_fingerprints(cases=None, solver: SolverSettings | None = None) -> dict[str, list]:
+def rollout_fingerprints(cases=None, solver: SolverSettings | None = None, engine: str = "pybullet") -> dict[str, list]:
     """Run scripted episodes and hash each one.
 
     Args:
         cases: ``(hand, scoop, object, seed)`` tuples (default :func:`fingerprint_cases`).
         solver: physics settings (default: the env's).
+        engine: the physics engine (default PyBullet's; a file records its own, see :func:`determinism_check`).
 
     Returns:
         ``"hand/scoop/object/seed" -> [hash, control steps, is_success, failure_reason]``. Equal hashes mean
@@ -154,7 +305,8 @@ def rollout_fingerprints(cases=None, solver: SolverSettings | None = None) -> di
     out: dict[str, list] = {}
     try:
         for hand, scoop, obj, seed in cases:
-            env = envs.get(hand) or envs.setdefault(hand, ScoopGraspEnv(hand=hand, object=obj, solver=solver))
+            env = envs.get(hand) or envs.setdefault(hand, ScoopGraspEnv(hand=hand, object=obj, solver=solver,
+                                                                        engine=engine))
             obs, info = env.reset(seed=seed, options={"scoop": scoop, "object": obj, "wall_angle": None})
             controller = ScoopGraspController(env.control_dt)
             digest = hashlib.sha256(obs.tobytes())
@@ -268,7 +420,8 @@ def determinism_check(recorded: str | os.PathLike = RECORDED_FINGERPRINTS, cases
     if cases is None:
         cases = [(h, None if s == "None" else s, o, int(seed))
                  for h, s, o, seed in (k.split("/") for k in stored["episodes"])]
-    now = rollout_fingerprints(cases, solver=solver)
+    # A file records the engine it was taken on (files from before the MuJoCo engine: PyBullet).
+    now = rollout_fingerprints(cases, solver=solver, engine=stored.get("engine", "pybullet"))
     drift = fingerprint_drift(now, stored["episodes"])
     here = fingerprint_machine()
     same = stored["machine"] == here

@@ -30,12 +30,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="where to write the fingerprints (JSON)")
     parser.add_argument("--compare", help="recorded fingerprints; exit 1 if any episode differs")
+    parser.add_argument("--engine", default="pybullet", choices=("pybullet", "mujoco"),
+                        help="physics engine (default: pybullet); the file records it")
     args = parser.parse_args(argv)
-    prints = rollout_fingerprints()
+    prints = rollout_fingerprints(engine=args.engine)
     machine = fingerprint_machine()
     with open(args.out, "w", encoding="utf-8") as fh:
         json.dump({"machine": machine, "lock": provenance.describe()["lock"], "physics_version": PHYSICS_VERSION,
-                   "episodes": prints}, fh, indent=1, sort_keys=True)
+                   "engine": args.engine, "episodes": prints}, fh, indent=1, sort_keys=True)
     print(f"{len(prints)} episodes, {sum(v[2] for v in prints.values())} successes -> {args.out}")
     if not args.compare:
         return 0

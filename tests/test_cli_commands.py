@@ -117,15 +117,17 @@ def test_pipeline_hands_its_settings_to_the_library(tmp_path, monkeypatch, capsy
 
     calls = []
 
-    def run_pipeline(hand, out, quick, seed, workers):
-        calls.append((hand, Path(out), quick, seed, workers))
+    def run_pipeline(hand, out, quick, seed, workers, engine):
+        calls.append((hand, Path(out), quick, seed, workers, engine))
         Path(out).mkdir(parents=True, exist_ok=True)
         (Path(out) / "report.md").write_text("# the report\n")
 
     monkeypatch.setattr(pipeline, "run_pipeline", run_pipeline)
     monkeypatch.chdir(tmp_path)
     assert main(["pipeline", "--hand", "SoftHand", "--quick", "--seed", "4", "--workers", "1"]) == 0
-    assert calls == [("softhand", Path("runs/pipeline-softhand-quick"), True, 4, 1)]
+    assert calls == [("softhand", Path("runs/pipeline-softhand-quick"), True, 4, 1, "pybullet")]
+    assert main(["pipeline", "--hand", "ssg", "--engine", "mujoco", "--workers", "1"]) == 0
+    assert calls[-1] == ("ssg", Path("runs/pipeline-ssg-mujoco"), False, 0, 1, "mujoco")
     assert "# the report" in capsys.readouterr().out
     assert main(["pipeline", "--hand", "tripod"]) == 2
 
@@ -150,14 +152,18 @@ def test_bench_runs_at_the_physics_asked_and_writes_its_figures(tmp_path, monkey
     from scoop_gym.sim.settings import SolverSettings
 
     seen = {}
-    monkeypatch.setattr(bench, "run", lambda quick, solver: seen.update(trials=(quick, solver)) or {"trials": []})
+    monkeypatch.setattr(bench, "run", lambda quick, solver, engines: seen.update(trials=(quick, solver, engines))
+                        or {"trials": []})
     monkeypatch.setattr(design_bench, "run",
                         lambda quick, cores, quality: seen.update(design=(quick, quality)) or {"ga": []})
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--hz", "480", "--iterations", "20", "--out", str(out)]) == 0
-    assert seen == {"trials": (True, SolverSettings.from_rate(480, 20)), "design": (True, "gii")}
+    assert seen == {"trials": (True, SolverSettings.from_rate(480, 20), ("pybullet",)), "design": (True, "gii")}
     assert set(json.loads(out.read_text())) == {"machine", "trials", "design"}
     assert main(["bench", "--what", "trials", "--hz", "100"]) == 2
+    seen.clear()
+    assert main(["bench", "--what", "trials", "--engine", "both"]) == 0  # both engines, in one run
+    assert seen["trials"][2] == ("pybullet", "mujoco")
     # The design benchmarks run with the quasi-static index asked (force_margin costs an LP per design).
     seen.clear()
     assert main(["bench", "--what", "design", "--quality", "force_margin"]) == 0
@@ -173,14 +179,16 @@ def test_validate_measures_memory_over_resets_and_asks_for_the_solver_given(tmp_
     assert json.loads(out.read_text())["memory"]["resets"] == 3
     seen = []
 
-    def agreement(settings, trials, workers, progress):
-        seen.append((settings, trials, workers))
+    def agreement(settings, trials, workers, progress, engine):
+        seen.append((settings, trials, workers, engine))
         return {"trials": 1, "agreement": 1.0, "successes": 0, "reference_successes": 0, "seconds": 0.0,
                 "reference_seconds": 0.0}
 
     monkeypatch.setattr(validation, "solver_agreement", agreement)
     assert main(["validate", "--what", "solver", "--hz", "240", "--cone-friction", "--trials", "2",
                  "--workers", "1"]) == 0
-    assert seen == [(PHYSICS_V1, 2, 1)]
+    assert seen == [(PHYSICS_V1, 2, 1, "pybullet")]
     assert "240 Hz, 50 iterations, friction cone" in capsys.readouterr().out
+    assert main(["validate", "--what", "solver", "--engine", "mujoco", "--workers", "1"]) == 0
+    assert seen[-1][3] == "mujoco"  # MuJoCo against its own 4x finer step
     assert main(["validate", "--what", "speed"]) == 2

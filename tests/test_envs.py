@@ -16,8 +16,11 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import scoop_gym
 from scoop_gym import ENV_IDS, ScoopGraspController
 from scoop_gym.control.signals import Signals
+from scoop_gym.sim import ENGINES
 
 GRASP_ID = "ScoopGrasp-v0"
+# Every env on both engines: the same contract (SPEC's engines paragraph).
+ENGINE_CASES = [pytest.param(env_id, engine, id=f"{env_id}-{engine}") for env_id in ENV_IDS for engine in ENGINES]
 _UNBOUNDED_BOX = re.compile(r"Box observation space (minimum|maximum) value is -?infinity")
 
 
@@ -71,9 +74,9 @@ def test_env_ids_registered():
         assert env_id in gym.registry
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_gymnasium_check_env(env_id):
-    env = _make(env_id)
+@pytest.mark.parametrize(("env_id", "engine"), ENGINE_CASES)
+def test_gymnasium_check_env(env_id, engine):
+    env = _make(env_id, engine=engine)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -87,21 +90,21 @@ def test_gymnasium_check_env(env_id):
     assert not messages, messages
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_sb3_check_env(env_id):
-    env = _make(env_id)
+@pytest.mark.parametrize(("env_id", "engine"), ENGINE_CASES)
+def test_sb3_check_env(env_id, engine):
+    env = _make(env_id, engine=engine)
     try:
         sb3_check_env(env, warn=True)
     finally:
         env.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_same_seed_same_rollouts(env_id):
+@pytest.mark.parametrize(("env_id", "engine"), ENGINE_CASES)
+def test_same_seed_same_rollouts(env_id, engine):
     """Two envs, same seeds: identical episodes, also for the unseeded reset() that follows."""
     records = []
     for _ in range(2):
-        env = _make(env_id)
+        env = _make(env_id, engine=engine)
         try:
             records.append([_episode(env, _policy(env, seed=11), seed=7),
                             _episode(env, _policy(env, seed=12), seed=None)])
@@ -169,17 +172,17 @@ def test_time_limit_wrapper_ends_a_grasp_where_the_env_does():
     assert last[3] and not last[2] and last[-1]["failure_reason"]
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_double_close_is_safe(env_id):
-    env = _make(env_id)
+@pytest.mark.parametrize(("env_id", "engine"), ENGINE_CASES)
+def test_double_close_is_safe(env_id, engine):
+    env = _make(env_id, engine=engine)
     env.reset(seed=0)
     env.close()
     env.close()
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_pickle_round_trip(env_id):
-    env = _make(env_id)
+@pytest.mark.parametrize(("env_id", "engine"), ENGINE_CASES)
+def test_pickle_round_trip(env_id, engine):
+    env = _make(env_id, engine=engine)
     try:
         env.reset(seed=0)
         copy = pickle.loads(pickle.dumps(env))
@@ -232,16 +235,23 @@ def test_reset_options_swap_the_scoop():
     assert length_none == 0.0
 
 
-def test_rgb_array_render():
-    env = _make(GRASP_ID, render_mode="rgb_array")
+@pytest.mark.parametrize("engine", ENGINES)
+def test_rgb_array_render(engine):
+    from scoop_gym.objects import get_object
+    from scoop_gym.objects.builder import object_rgba
+
+    env = _make(GRASP_ID, render_mode="rgb_array", object="cracker_box", engine=engine)
     try:
         env.reset(seed=0)
         frame = env.render()
     finally:
         env.close()
     assert isinstance(frame, np.ndarray)
-    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
-    assert frame.std() > 0, "blank image"
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    # The side view shows the object: some pixels have its colour's hue (brightness aside).
+    rgb = np.asarray(object_rgba(get_object("cracker_box"))[:3])
+    direction = frame.reshape(-1, 3) / np.maximum(np.linalg.norm(frame.reshape(-1, 3), axis=1, keepdims=True), 1)
+    assert (direction @ (rgb / np.linalg.norm(rgb)) > 0.995).mean() > 0.01, "the object is not in view"
 
 
 _OUT_OF_RANGE_SCOOP = {"dx": 0.05, "dy": 0.0, "length": 0.5, "width": 0.07, "gamma_s": 0.0}

@@ -100,7 +100,7 @@ def split_pairs(combos: list[Combination]) -> dict:
 
 def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: int = 2, trials: int = 5,
                  seed: int = 0, workers: int = 1, progress: bool = False, out: str | os.PathLike | None = None,
-                 objects: str = "design", quality: str | None = None) -> dict:
+                 objects: str = "design", quality: str | None = None, engine: str = "pybullet") -> dict:
     """Score designs of ``pairs`` pairs of the run in ``run_dir`` both ways; writes ``OUT/fidelity.*``.
 
     Args:
@@ -115,6 +115,8 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
         objects: where the run's objects are looked up by name (a set name or YAML).
         quality: the index of the objective scored (a name in ``QUALITY_METRICS``; default: the run's own,
             ``gii`` for runs that do not record it).
+        engine: the physics engine of the dynamic trials (``"pybullet"`` or ``"mujoco"``); the summary records
+            it, and the trial log's keys keep the engines apart.
 
     Returns:
         The summary (also in ``fidelity.json``).
@@ -163,8 +165,8 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
         scores["finger_contacts"] = verdict.finger_contacts
         indices.append(scores)
         design = scoop_of(x)
-        specs += [TrialSpec(hand, source, design, obj, seed + k, row["wall_angle"], None, object_yaw=0.0)
-                  for k in range(trials)]
+        specs += [TrialSpec(hand, source, design, obj, seed + k, row["wall_angle"], None, object_yaw=0.0,
+                            engine=engine) for k in range(trials)]
     outcomes = run_logged(specs, out / "trials.jsonl", workers=workers, progress=progress,
                           desc=f"{hand} fidelity")
 
@@ -176,7 +178,7 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
                                   verdict.objective, indices[i]["gii"], wins, trials, indices[i], verdict.quality))
     summary = summarize(combos, quality)
     summary.update({"hand": hand, "run": str(run), "pairs": len(chosen), "trials_per_combination": trials,
-                    "random_designs_per_pair": random_designs, "seed": seed})
+                    "random_designs_per_pair": random_designs, "seed": seed, "engine": engine})
     atomic_write_json(out / "fidelity.json", {"summary": summary, "combinations": [
         {**c.__dict__, "success_rate": c.success_rate} for c in combos]})
     atomic_write_text(out / "fidelity.md", report(summary))

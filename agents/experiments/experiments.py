@@ -21,7 +21,7 @@ from __future__ import annotations
 import io
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -170,7 +170,9 @@ def exp3(model, train: Dataset, test: Dataset, folder: str | Path, out: str | Pa
     from .no_scoop import PoseSearchSettings, optimize_pose, pose_trials
 
     _check(model_scoops, train, test)
-    search = search or PoseSearchSettings()
+    # The no-scoop side runs on the engine that measured the test scenes' scoops.
+    engine = test.settings.get("engine", "pybullet")
+    search = replace(search or PoseSearchSettings(), engine=engine)
     out = Path(out)
     sc = selector_scenes(model, test, folder)
     names = list(dict.fromkeys(sc.objects.tolist()))
@@ -178,7 +180,7 @@ def exp3(model, train: Dataset, test: Dataset, folder: str | Path, out: str | Pa
     poses_path = out / "poses.json"
     stored = json.loads(poses_path.read_text(encoding="utf-8")) if poses_path.is_file() else None
     # The cached poses are reused only if searched with the same settings, draws, physics and dependencies.
-    stamp = {"hand": test.hand, "settings": vars(search), **result_stamp(), "seed_scheme": SEED_SCHEME}
+    stamp = {"hand": test.hand, "settings": vars(search), **result_stamp(engine), "seed_scheme": SEED_SCHEME}
     if stored is not None and all(stored.get(k, LEGACY_STAMP.get(k)) == v for k, v in stamp.items()) \
             and sorted(stored["poses"]) == sorted(names):
         found = stored["poses"]
@@ -187,7 +189,7 @@ def exp3(model, train: Dataset, test: Dataset, folder: str | Path, out: str | Pa
         found = {r.object: r.to_dict() for r in results}
         atomic_write_json(poses_path, {**stamp, "poses": found})
     poses = {n: HandPose(**found[n]["pose"]) for n in names}
-    trial_specs = pose_trials(test.hand, poses, sc.rows, specs, sc.trials)
+    trial_specs = pose_trials(test.hand, poses, sc.rows, specs, sc.trials, engine=engine)
     outcomes = run_logged(trial_specs, out / "no-scoop.trials.jsonl", workers=workers, progress=progress,
                           desc=f"{test.hand} no scoop")
     ok = np.array([o.success for o in outcomes], dtype=int).reshape(len(sc.rows), sc.trials).sum(axis=1)

@@ -54,6 +54,7 @@ class PoseSearchSettings:
     extra_trials: int = 6
     seed: int = 0
     gap: float | None = None  # m: object-to-wall distance of the search scenes; None: the scenes' own (6–16 mm)
+    engine: str = "pybullet"  # the physics engine of the search's trials
 
     def check(self) -> None:
         for name in ("scenes", "candidates", "trials", "finalists"):
@@ -130,13 +131,13 @@ def scene_geometry(hand: str, scenes, gap: float | None = None) -> list[tuple[np
 
 
 def _specs(hand: str, obj: ObjectSpec, pose: HandPose, scenes, trials: int, first: int,
-           gap: float | None) -> list[TrialSpec]:
+           gap: float | None, engine: str = "pybullet") -> list[TrialSpec]:
     """Trials ``first .. first + trials - 1`` of a pose, taking the search scenes in turn."""
     specs = []
     for t in range(first, first + trials):
         scene = scenes[t % len(scenes)]
         specs.append(TrialSpec(hand, NO_SCOOP_POSE, None, obj, scene.seed + t // len(scenes), scene.wall_angle,
-                               gap, object_yaw=scene.object_yaw, hand_pose=pose))
+                               gap, object_yaw=scene.object_yaw, hand_pose=pose, engine=engine))
     return specs
 
 
@@ -165,7 +166,8 @@ def optimize_pose(hand: str, objects: Sequence[ObjectSpec], settings: PoseSearch
         specs, owners = [], []
         for name, i, trials, first in batch:
             obj = next(o for o in objects if o.name == name)
-            new = _specs(hand, obj, candidates[name][i], by_object[name], trials, first, settings.gap)
+            new = _specs(hand, obj, candidates[name][i], by_object[name], trials, first, settings.gap,
+                         settings.engine)
             specs += new
             owners += [(name, i)] * len(new)
         for owner, outcome in zip(owners, run_specs(specs, workers=workers, progress=progress, desc=desc),
@@ -197,11 +199,11 @@ def optimize_pose(hand: str, objects: Sequence[ObjectSpec], settings: PoseSearch
 
 
 def pose_trials(hand: str, poses: dict[str, HandPose], scenes: Sequence[dict], objects: dict[str, ObjectSpec],
-                trials: int, gap: float | None = None) -> list[TrialSpec]:
+                trials: int, gap: float | None = None, engine: str = "pybullet") -> list[TrialSpec]:
     """No-scoop trials from each object's pose on dataset scenes (rows of ``entries.jsonl``): trial ``t`` of a
     scene is seeded ``seed + t``, as ``collect`` seeds the scoops' trials of that scene; the object ``gap`` (m)
-    from the wall, None: the scene's randomized gap."""
+    from the wall, None: the scene's randomized gap; on ``engine``."""
     return [TrialSpec(hand, NO_SCOOP_POSE, None, objects[row["object"]], int(row["seed"]) + t,
                       float(row["wall_angle"]), gap, object_yaw=float(row["object_yaw"]),
-                      hand_pose=poses[row["object"]])
+                      hand_pose=poses[row["object"]], engine=engine)
             for row in scenes for t in range(trials)]

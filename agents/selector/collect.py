@@ -51,6 +51,7 @@ class CollectSettings:
     trials: int = 3
     augment: int = 2
     seed: int = 0
+    engine: str = "pybullet"  # the physics engine of the camera's scene and the trials (scoop_gym.sim.ENGINES)
 
     def check(self) -> None:
         for name in ("entries_per_object", "trials"):
@@ -85,12 +86,12 @@ def make_entries(objects: Sequence[ObjectSpec], per_object: int, seed: int) -> l
 _WORKER_ENV: dict = {}
 
 
-def _voxel_env(hand: str):
+def _voxel_env(hand: str, engine: str = "pybullet"):
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 
-    if hand not in _WORKER_ENV:
-        _WORKER_ENV[hand] = ScoopGraspEnv(hand=hand, scoop=None, obs_mode="voxel")
-    return _WORKER_ENV[hand]
+    if (hand, engine) not in _WORKER_ENV:
+        _WORKER_ENV[(hand, engine)] = ScoopGraspEnv(hand=hand, scoop=None, obs_mode="voxel", engine=engine)
+    return _WORKER_ENV[(hand, engine)]
 
 
 def augmented_grids(view, count: int, rng: np.random.Generator) -> list[np.ndarray]:
@@ -109,7 +110,7 @@ def augmented_grids(view, count: int, rng: np.random.Generator) -> list[np.ndarr
 
 def measure_entry(settings: CollectSettings, scoops: list[tuple[str, ScoopDesign | None]], entry: Entry) -> dict:
     """The entry's grids and every scoop's successes: one ``entries.jsonl`` row."""
-    env = _voxel_env(settings.hand)
+    env = _voxel_env(settings.hand, settings.engine)
     env.reset(seed=entry.seed, options={"object": entry.obj, "wall_angle": entry.wall_angle,
                                         "object_yaw": entry.object_yaw, "scoop": None})
     view = env.last_view
@@ -120,7 +121,7 @@ def measure_entry(settings: CollectSettings, scoops: list[tuple[str, ScoopDesign
         wins = 0
         for t in range(settings.trials):
             spec = TrialSpec(settings.hand, name, design, entry.obj, entry.seed + t, entry.wall_angle, None,
-                             object_yaw=entry.object_yaw)
+                             object_yaw=entry.object_yaw, engine=settings.engine)
             wins += run_one(spec).success
         successes.append(wins)
     return {"key": entry.key, "object": entry.obj.name, "wall_angle": entry.wall_angle,
@@ -157,8 +158,10 @@ def collect(settings: CollectSettings, out: str | os.PathLike, workers: int = 1,
     meta = {**asdict(settings), "scoops": [name for name, _ in scoops],
             "catalog": {name: None if d is None else d.to_dict() for name, d in scoops},
             "objects": [o.name for o in objects], "scoops_arg": settings.scoops,
-            "grid": {"size": GRID_SIZE, "extent": GRID_EXTENT}, **result_stamp(), "seed_scheme": SEED_SCHEME}
-    pin_settings(out / SETTINGS_FILE, meta, "a dataset collected", legacy={**LEGACY_STAMP, "seed_scheme": 1})
+            "grid": {"size": GRID_SIZE, "extent": GRID_EXTENT}, **result_stamp(settings.engine),
+            "seed_scheme": SEED_SCHEME}
+    pin_settings(out / SETTINGS_FILE, meta, "a dataset collected",
+                 legacy={**LEGACY_STAMP, "seed_scheme": 1, "engine": "pybullet"})
     entries = make_entries(objects, settings.entries_per_object, settings.seed)
     log = out / ENTRIES_FILE
     done = {row["key"] for row in read_entries(log)}

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from scoop_gym.cli.common import add_backend_args, check_positives
+from scoop_gym.cli.common import add_backend_args, add_engine_arg, check_positives
 from scoop_gym.grasp.quality import DEFAULT_QUALITY
 
 
@@ -145,7 +145,9 @@ def _add_fidelity(sub) -> None:
     p.add_argument("--quality", default=None,
                    help="index of the objective scored: gii, min_singular_value, ferrari_canny or force_margin "
                         "(default: the run's own)")
-    p.add_argument("--out", default=None, help="output folder (default: RUN/fidelity)")
+    add_engine_arg(p, "the dynamic trials")
+    p.add_argument("--out", default=None, help="output folder (default: RUN/fidelity, RUN/fidelity-mujoco with "
+                                               "--engine mujoco)")
     p.set_defaults(func=cmd_fidelity)
 
 
@@ -158,6 +160,14 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
         raise ValueError(f"--random must be >= 0, got {args.random}")
     summary = run_fidelity(args.run, pairs=args.pairs, random_designs=args.random, trials=args.trials,
                            seed=args.seed, workers=args.workers or default_workers(), progress=True,
-                           out=args.out, objects=args.objects, quality=args.quality)
+                           out=args.out or _fidelity_out(args), objects=args.objects, quality=args.quality,
+                           engine=args.engine)
     print(report(summary))
     return 0
+
+
+def _fidelity_out(args: argparse.Namespace) -> str | None:
+    """The default output folder of ``fidelity``: RUN/fidelity, or RUN/fidelity-ENGINE off PyBullet."""
+    from pathlib import Path
+
+    return None if args.engine == "pybullet" else str(Path(args.run) / f"fidelity-{args.engine}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from scoop_gym.cli.common import check_positive, check_positives
+from scoop_gym.cli.common import add_engine_arg, check_positive, check_positives
 
 
 def add_commands(sub) -> None:
@@ -19,7 +19,8 @@ def _add_experiment(sub) -> None:
                                    "box (novel_sphere, novel_cylinder, novel_box). Exp 2: the selected scoop vs the "
                                    "original scoop (SSG). Exp 3: the selected scoop vs no scoop from a hand pose "
                                    "[x, y, z, yaw] optimized per object (SoftHand; runs trials, resumes). Writes "
-                                   "report.md, result.json and result.png.")
+                                   "report.md, result.json and result.png. Exp 3's no-scoop trials run on the "
+                                   "engine of the TEST dataset.")
     p.add_argument("number", type=int, choices=(1, 2, 3), help="which experiment")
     p.add_argument("--model", required=True, help="checkpoint from scoop-gym train-selector")
     p.add_argument("--train", required=True, help="the dataset the selector was trained on")
@@ -32,6 +33,9 @@ def _add_experiment(sub) -> None:
     p.add_argument("--pose-trials", type=int, default=3, help="Exp 3: trials per pose in round one (default: 3)")
     p.add_argument("--seed", type=int, default=0, help="Exp 3: seed of the pose search (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="Exp 3: processes (default: all cores)")
+    p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"),
+                   help="Exp 3: the physics engine of the no-scoop trials; it must be the one TEST was collected "
+                        "on (default: TEST's)")
     p.add_argument("--out", default=None, help="output folder (default: TEST/expN)")
     p.set_defaults(func=cmd_experiment)
 
@@ -46,6 +50,10 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     check_positives(args, "--pose-candidates", "--pose-trials", "--workers")
     model, meta = load_checkpoint(args.model)
     train, test = load_dataset(args.train), load_dataset(args.test)
+    measured_on = test.settings.get("engine", "pybullet")
+    if args.engine is not None and args.engine != measured_on:
+        raise ValueError(f"--engine {args.engine}: {args.test} was collected on {measured_on}; Exp 3 compares "
+                         "with its scoops' rates on the same engine")
     out = Path(args.out) if args.out else Path(args.test) / f"exp{args.number}"
     common = {"model_scoops": meta.get("scoop_names")}
     if args.number == 1:
@@ -73,7 +81,8 @@ def _add_pipeline(sub) -> None:
     p.add_argument("--quick", action="store_true", help="small budgets: a few minutes on 2 cores")
     p.add_argument("--seed", type=int, default=0, help="seed of every step (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    p.add_argument("--out", default=None, help="run folder (default: runs/pipeline-HAND[-quick])")
+    add_engine_arg(p, "the dynamic steps (datasets, Exp 3)")
+    p.add_argument("--out", default=None, help="run folder (default: runs/pipeline-HAND[-mujoco][-quick])")
     p.set_defaults(func=cmd_pipeline)
 
 
@@ -84,8 +93,10 @@ def cmd_pipeline(args: argparse.Namespace) -> int:
 
     hand = check_hand(args.hand)
     check_positive("--workers", args.workers)
-    out = Path(args.out) if args.out else Path("runs") / f"pipeline-{hand}{'-quick' if args.quick else ''}"
-    run_pipeline(hand, out, quick=args.quick, seed=args.seed, workers=args.workers or default_workers())
+    engine = "" if args.engine == "pybullet" else f"-{args.engine}"
+    out = Path(args.out) if args.out else Path("runs") / f"pipeline-{hand}{engine}{'-quick' if args.quick else ''}"
+    run_pipeline(hand, out, quick=args.quick, seed=args.seed, workers=args.workers or default_workers(),
+                 engine=args.engine)
     print((out / "report.md").read_text(encoding="utf-8"))
     print(f"-> {out}")
     return 0

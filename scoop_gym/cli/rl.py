@@ -32,6 +32,9 @@ def _add_train(sub) -> None:
                    help="override hyperparameters (values are YAML; null deletes, e.g. env_wrapper=null)")
     p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
                    help="override env arguments (values are YAML), e.g. dataset=runs/ssg/data")
+    p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"),
+                   help="physics engine of the env (the same as --env-kwargs engine=...; default: the env's, "
+                        "pybullet, or the run's own for a RUN)")
     p.add_argument("--tag", default=None, help="suffix of the run folder name (e.g. scratch)")
     p.add_argument("--no-tensorboard", action="store_true", help="write no TensorBoard logs")
     p.add_argument("--progress", action="store_true", help="show a progress bar")
@@ -48,7 +51,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     # The command line goes into the run's config when it is this process's own (not a call of main([...])).
     command = " ".join([PROG, *sys.argv[1:]]) if sys.argv[1:2] == ["train"] else None
     run = train(args.env, args.algo, args.hand, args.steps, args.seed, args.out, args.yaml,
-                parse_overrides(args.hyperparams), parse_overrides(args.env_kwargs), args.tag,
+                parse_overrides(args.hyperparams), _with_engine(parse_overrides(args.env_kwargs), args.engine),
+                args.tag,
                 tensorboard=not args.no_tensorboard, progress=args.progress, command=command)
     info = json.loads((run / "train.json").read_text(encoding="utf-8"))
     print(f"{run}: {info['env_steps']} env steps in {info['wall_seconds']:.0f} s ({info['steps_per_second']:.0f}/s), "
@@ -68,6 +72,9 @@ def _add_eval(sub) -> None:
     p.add_argument("--seed", type=int, default=100, help="seed of the evaluation env (default: 100)")
     p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
                    help="override env arguments (YAML values; null deletes), e.g. dataset=null objects=novel")
+    p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"),
+                   help="physics engine of the env (the same as --env-kwargs engine=...; default: the env's, "
+                        "pybullet, or the run's own for a RUN)")
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic policy")
     p.add_argument("--out", default=None, help="JSON file (default: RUN/eval.json; required with --baseline)")
     p.add_argument("--baseline", default=None,
@@ -89,7 +96,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from scoop_gym.agents.rl.evaluate import evaluate_run, one_line
 
     check_positive("--episodes", args.episodes)
-    env_kwargs = parse_overrides(args.env_kwargs)
+    env_kwargs = _with_engine(parse_overrides(args.env_kwargs), args.engine)
     if args.baseline is not None:
         from scoop_gym.agents.rl.baselines import evaluate_baseline
 
@@ -115,3 +122,14 @@ def cmd_eval(args: argparse.Namespace) -> int:
         print(text, end="")
         print(f"-> {out}")
     return 0
+
+
+def _with_engine(env_kwargs: dict | None, engine: str | None) -> dict | None:
+    """``--env-kwargs`` with ``--engine`` in it (the two must not disagree)."""
+    if engine is None:
+        return env_kwargs
+    env_kwargs = dict(env_kwargs or {})
+    if env_kwargs.get("engine", engine) != engine:
+        raise ValueError(f"--engine {engine} and --env-kwargs engine={env_kwargs['engine']} disagree")
+    env_kwargs["engine"] = engine
+    return env_kwargs

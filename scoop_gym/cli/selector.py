@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from scoop_gym.cli.common import add_backend_args, check_positive, check_positives
+from scoop_gym.cli.common import add_backend_args, add_engine_arg, check_positive, check_positives
 
 
 def add_commands(sub) -> None:
@@ -32,6 +32,7 @@ def _add_collect(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     add_backend_args(p)
+    add_engine_arg(p, "the scenes and trials")
     p.add_argument("--out", required=True, help="dataset folder")
     p.set_defaults(func=cmd_collect)
 
@@ -47,7 +48,7 @@ def cmd_collect(args: argparse.Namespace) -> int:
         raise ValueError(f"--augment must be >= 0, got {args.augment}")
     scoops = args.scoops or ",".join(CATALOGS[hand])
     settings = CollectSettings(hand=hand, scoops=scoops, objects=args.objects, entries_per_object=args.entries,
-                               trials=args.trials, augment=args.augment, seed=args.seed)
+                               trials=args.trials, augment=args.augment, seed=args.seed, engine=args.engine)
     n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True, backend=args.backend,
                 address=args.address)
     print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}")

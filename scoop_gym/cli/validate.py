@@ -5,20 +5,29 @@ from __future__ import annotations
 
 import argparse
 
-from scoop_gym.cli.common import add_solver_args, solver_from_args
+from scoop_gym.cli.common import add_engine_arg, add_solver_args, check_positive, solver_from_args
 
 
 def add_commands(sub) -> None:
-    p = sub.add_parser("validate", help="check the simulator: solver agreement and memory over resets",
+    p = sub.add_parser("validate", help="check the simulator: solver and engine agreement, memory over resets",
                        description="Outcome agreement with a 4x finer physics step over a varied trial list, "
-                                   "and resident memory over many resets (docs/results.md).")
+                                   "PyBullet against MuJoCo, and resident memory over many resets "
+                                   "(docs/results.md, docs/engines.md).")
     p.add_argument("--what", default="solver,memory",
                    help="comma list of: solver, memory, determinism (replays docs/fingerprints/rollouts.json: "
-                        "bit for bit where it was recorded, within a tolerance elsewhere)")
+                        "bit for bit where it was recorded, within a tolerance elsewhere), engines (the "
+                        "training set x every catalog scoop and none x 4 wall angles x --trials seeds on both "
+                        "engines: agreement per cell, a table and a plot)")
     p.add_argument("--fingerprints", default=None,
                    help="with --what determinism: recorded fingerprints (default: the checkout's)")
     p.add_argument("--trials", type=int, default=1, help="seeds per condition in the solver study")
+    p.add_argument("--engine-trials", type=int, default=5,
+                   help="with --what engines: seeds per (object, scoop, wall angle) on each engine (default: 5)")
     add_solver_args(p, "the settings under test")
+    add_engine_arg(p, "the solver study")
+    p.add_argument("--hands", default="ssg,softhand", help="with --what engines: comma list of hands")
+    p.add_argument("--objects", default="training",
+                   help="with --what engines: set name, object names or YAML (default: training)")
     p.add_argument("--resets", type=int, default=2000, help="resets in the memory study")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--out", default=None, help="also write the figures to this JSON file")
@@ -30,15 +39,18 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from scoop_gym.atomic import atomic_write_json
 
     what = {w.strip() for w in args.what.split(",") if w.strip()}
-    unknown = what - {"solver", "memory", "determinism"}
+    unknown = what - {"solver", "memory", "determinism", "engines"}
     if unknown:
-        raise ValueError(f"--what takes solver, memory and/or determinism, got {sorted(unknown)}")
+        raise ValueError(f"--what takes solver, memory, determinism and/or engines, got {sorted(unknown)}")
+    check_positive("--trials", args.trials)
+    check_positive("--engine-trials", args.engine_trials)
     result: dict = {}
     if "solver" in what:
         settings = solver_from_args(args)
-        r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True)
+        r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True,
+                                        engine=args.engine)
         result["solver"] = r
-        print(f"solver ({settings.label}): {r['trials']} trials, agreement "
+        print(f"solver ({args.engine}, {settings.label}): {r['trials']} trials, agreement "
               f"{100 * r['agreement']:.1f}% with the 4x finer step ({r['successes']} vs {r['reference_successes']} "
               f"successes; {r['seconds']:.0f} s vs {r['reference_seconds']:.0f} s)")
     if "memory" in what:
@@ -57,6 +69,24 @@ def cmd_validate(args: argparse.Namespace) -> int:
         if r["lock_drift"]:
             print("  not the locked dependency set: " + ", ".join(
                 f"{n} {lk or '-'} -> {got or '-'}" for n, (lk, got) in r["lock_drift"].items()))
+    if "engines" in what:
+        from pathlib import Path
+
+        from scoop_gym.hands import get_hand
+
+        hands = [get_hand(h).name for h in args.hands.split(",") if h.strip()]
+        folder = Path(args.out).parent if args.out else Path("runs") / "engines"
+        r = validation.engine_agreement(hands, objects=args.objects, trials=args.engine_trials,
+                                        workers=args.workers, progress=True, log_dir=folder / "trials")
+        result["engines"] = r
+        table = validation.engine_table(r)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "engines.md").write_text(table, encoding="utf-8")
+        (folder / "engines.png").write_bytes(validation.engine_plot(r))
+        print(table)
+        print(f"engines: {100 * r['agreement']:.1f} % of cells within {100 * r['tolerance']:.0f} points, "
+              f"{100 * r['trial_agreement']:.1f} % of trials alike; PyBullet {r['seconds']['pybullet']:.0f} s, "
+              f"MuJoCo {r['seconds']['mujoco']:.0f} s -> {folder / 'engines.md'}, {folder / 'engines.png'}")
     if args.out:
         atomic_write_json(args.out, result)
         print(f"-> {args.out}")

@@ -15,6 +15,7 @@ from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
 from scoop_gym.hands import get_hand
 from scoop_gym.objects import ObjectSpec, resolve_objects
+from scoop_gym.sim import DEFAULT_ENGINE, check_engine
 
 FEATURES = ("height", "depth", "breadth", "half_x", "half_y", "cos_wall", "sin_wall", "mass", "gap")
 """Observation layout: object height, extent along the wall normal (depth) and along the wall
@@ -63,6 +64,7 @@ class ScoopDesignEnv(gym.Env, EzPickle):
       (``"gii"``, ``"min_singular_value"``, ``"ferrari_canny"``); ``rollout_trials``: trials per
       design with ``objective="rollout"``.
     - ``gap``: object-to-wall distance of the quasi-static model, m.
+    - ``engine``: the physics engine of the rollout objective's trials, ``"pybullet"`` (default) or ``"mujoco"``.
 
     ``info`` holds ``feasible``, ``reason``, ``quality``, ``alignment`` (Δγ, rad), the design
     (SI) and the pair.
@@ -77,8 +79,10 @@ class ScoopDesignEnv(gym.Env, EzPickle):
 
     def __init__(self, hand: str = "ssg", objects: Any = "design", wall_angle: float | None = None,
                  objective: str = "gii", quality: str = DEFAULT_QUALITY, rollout_trials: int = 3,
-                 gap: float = NOMINAL_GAP, render_mode: str | None = None):
-        EzPickle.__init__(self, hand, objects, wall_angle, objective, quality, rollout_trials, gap, render_mode)
+                 gap: float = NOMINAL_GAP, render_mode: str | None = None, engine: str = DEFAULT_ENGINE):
+        EzPickle.__init__(self, hand, objects, wall_angle, objective, quality, rollout_trials, gap, render_mode,
+                          engine)
+        self.engine = check_engine(engine)
         self.hand_name = get_hand(hand).name
         self.objects: list[ObjectSpec] = resolve_objects(objects)
         if wall_angle is not None and not math.isfinite(float(wall_angle)):
@@ -137,7 +141,7 @@ class ScoopDesignEnv(gym.Env, EzPickle):
             from scoop_gym.trials import pair_success_rate
 
             reward = pair_success_rate(self.hand_name, scoop_of(x), obj, angle, self.rollout_trials,
-                                       seed=int(self.np_random.integers(2**31)))
+                                       seed=int(self.np_random.integers(2**31)), engine=self.engine)
         info = {"object": obj.name, "wall_angle": angle, "feasible": verdict.feasible, "reason": verdict.reason,
                 "quality": verdict.quality, "alignment": verdict.alignment,
                 "design": {**scoop_of(x).to_dict(), "gamma_h": float(x[5])},

@@ -19,6 +19,7 @@ from scoop_gym.hands import get_hand
 from scoop_gym.jsonl import read_jsonl
 from scoop_gym.perception.voxels import unpack_grid
 from scoop_gym.rollout import run_episode
+from scoop_gym.sim import DEFAULT_ENGINE
 
 
 class ScoopSelectEnv(gym.Env, EzPickle):
@@ -69,6 +70,7 @@ class ScoopSelectEnv(gym.Env, EzPickle):
       and the reward a draw from the stored rate (tabulated mode, for training learners that need
       many episodes). ``hand`` must be the dataset's hand and ``scoops`` (if given) its scoop
       names in its order; ``objects``, ``wall_angle`` and ``randomize`` are then unused.
+    - ``engine``: the physics engine of the live trials, ``"pybullet"`` (default) or ``"mujoco"``.
 
     ``info`` after the step holds ``is_success``, ``failure_reason``, ``scoop`` and ``steps``
     (with ``dataset``: ``is_success``, ``scoop``, ``rate`` (the stored rate), ``scene``
@@ -84,8 +86,8 @@ class ScoopSelectEnv(gym.Env, EzPickle):
 
     def __init__(self, hand: str = "ssg", scoops: Any = None, objects: Any = "training",
                  wall_angle: float | None = None, randomize: bool = True, render_mode: str | None = None,
-                 dataset: str | os.PathLike | None = None):
-        EzPickle.__init__(self, hand, scoops, objects, wall_angle, randomize, render_mode, dataset)
+                 dataset: str | os.PathLike | None = None, engine: str = DEFAULT_ENGINE):
+        EzPickle.__init__(self, hand, scoops, objects, wall_angle, randomize, render_mode, dataset, engine)
         self.hand_name = get_hand(hand).name
         if render_mode is not None:
             raise ValueError(f"ScoopSelect-v0 renders nothing; render_mode must be None, got {render_mode!r}")
@@ -114,7 +116,7 @@ class ScoopSelectEnv(gym.Env, EzPickle):
         if not self.scoops:
             raise ValueError("ScoopSelect-v0 needs at least one scoop to choose from")
         self.grasp = ScoopGraspEnv(hand=self.hand_name, scoop=None, object=objects, wall_angle=wall_angle,
-                                   randomize=randomize, obs_mode="voxel")
+                                   randomize=randomize, obs_mode="voxel", engine=engine)
         self.action_space = gym.spaces.Discrete(len(self.scoops))
         self.observation_space = gym.spaces.Box(0.0, 1.0, VOXEL_SHAPE, np.float32)
 

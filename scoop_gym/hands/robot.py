@@ -16,11 +16,10 @@ import numpy as np
 import pybullet
 
 from scoop_gym.design.scoop import ScoopDesign
-from scoop_gym.hands.wrist import WRIST_ERP, WRIST_MAX_FORCE
 from scoop_gym.hands.base import HandBody, HandSpec, build_hand, gain_for, spring_limits
+from scoop_gym.hands.wrist import WRIST_ERP, WRIST_MAX_FORCE
 from scoop_gym.sim.bullet import Sim
 from scoop_gym.sim.world import Hand
-
 
 
 class Robot(Hand):

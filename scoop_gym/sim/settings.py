@@ -103,3 +103,12 @@ History:
     4. Damped finger joints (one damping time, 35 ms, at every step) and the scene's settle on the springs;
        the SoftHand's palm, finger bases and thumb from the URDF's palm link, {H} 30 mm from the heel.
 """
+
+
+MUJOCO_MODEL_VERSION = 1
+"""Version of the MuJoCo port (``sim/mujoco/``): how the description is built in MuJoCo and stepped there.
+
+On top of :data:`PHYSICS_VERSION` (the description both engines share), MuJoCo trial logs carry it, so that a
+change to the port reruns MuJoCo's trials instead of reusing them. Bump it in the commit that changes any
+MuJoCo rollout on purpose.
+"""

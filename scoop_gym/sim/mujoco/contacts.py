@@ -13,7 +13,10 @@ that each pair gets the coefficients PyBullet would give it (docs/engines.md):
   k·r) = (1 − d)·a0``, at rest). So the pair gets the direct form ``solref = (−k, −b)`` with
   ``k = K·(1 − d)/(d·m)`` and ``b = C·(1 − d)/(d·m)``, impedance d = :data:`SOFT_IMPEDANCE`, and m the mass of
   the soft surface's link (a finger phalanx, the plate, the palm): the lighter side of every such contact,
-  hence the one that sets its effective mass. Then a pad pressed with F sinks F/K, as in PyBullet. Rigid pairs
+  hence the one that sets its effective mass. Then a pad pressed with F would sink F/K, as in PyBullet — but
+  MuJoCo scales R with its own diagonal estimate of the row's inverse mass, which under the discrete integrator
+  (model.new_spec) is the effective metric's, damper included: the pads come out far stiffer than K (about
+  1.6e5 N/m at an SSG fingertip under 2 N, 360 Hz), an open deviation. Rigid pairs
   take MuJoCo's defaults at the stiffest stable time constant, two physics steps.
 
 Hand links never collide with each other, as in PyBullet's multibodies.
@@ -38,6 +41,9 @@ class Surface:
         damping: contact damping, N·s/m (with ``stiffness``).
         plate: the scoop plate.
         mass: the mass of the surface's body, kg (for a soft surface's constraint scaling).
+        margin: how far the surface stands off its geometry, m: the convex parts of concave objects were
+            shrunk by Bullet's collision margin, which Bullet adds back (``objects.decomposition.clip_hull``);
+            a MuJoCo pair with this margin rests at the same distance.
     """
 
     geom: str
@@ -49,6 +55,7 @@ class Surface:
     damping: float = 0.0
     plate: bool = False
     mass: float = 0.0
+    margin: float = 0.0
 
 
 SOFT_IMPEDANCE = 0.9
@@ -83,4 +90,5 @@ def pair_parameters(a: Surface, b: Surface, time_step: float) -> dict:
     else:
         solref, solimp = [2.0 * time_step, 1.0], list(RIGID_SOLIMP)
     condim = 6 if (spin > 0.0 or roll > 0.0) else 3
-    return {"friction": [mu, mu, spin, roll, roll], "condim": condim, "solref": solref, "solimp": solimp}
+    return {"friction": [mu, mu, spin, roll, roll], "condim": condim, "solref": solref, "solimp": solimp,
+            "margin": a.margin + b.margin}

@@ -8,8 +8,8 @@ descriptions' are (x, y, z, w).
 
 Equivalences (docs/engines.md):
 - *finger joints*: τ = k·(σ·q_closed − q) − c·q̇ with c = k·t_d, a position actuator (gain k) on a joint with
-  damping c, which MuJoCo's implicit integrator takes without the step-size limit that made PyBullet need a
-  velocity-servo motor for the same law;
+  damping c, which MuJoCo's discrete integrator takes without the step-size limit that made PyBullet need a
+  velocity-servo motor for the same law (:func:`new_spec` says why that integrator);
 - *the scoop hinge*: holds its rest angle until the yield torque, then swings: a stiff spring on the rest angle
   whose torque is clamped to ±``hinge_yield``, and a joint damper with PyBullet's motor's time constant;
 - *the wrist*: six force-limited position servos (three slides, three hinges) on {H}, with the PyBullet
@@ -55,14 +55,23 @@ def box_inertia(mass: float, size) -> list[float]:
 
 
 def new_spec(settings: SolverSettings) -> mujoco.MjSpec:
-    """An empty spec with the solver settings: the step, implicit-fast integration, Newton's solver, the
-    friction pyramid (or the elliptic cone for ``cone_friction``)."""
+    """An empty spec with the solver settings: the step, the discrete integrator, Newton's solver, the
+    friction pyramid (or the elliptic cone for ``cone_friction``).
+
+    The integrator is MuJoCo's ``discrete`` one, whose constraint solve runs in the effective metric
+    M + h·D + h²·K (the joint dampers, the actuators' gains and dampers), not ``implicitfast``, which sizes
+    the contact forces with M alone and then integrates the dampers implicitly. The finger joints' dampers
+    are large next to their links' inertia at this step (h·c/I ≈ 4-90 on the SSG's phalanges and 45 on its
+    scoop hinge, up to 580 on the SoftHand's hinge): under ``implicitfast`` most of a contact impulse sized to
+    stop a fingertip or the plate goes into its damper instead (14-41 % of the planned velocity change is made
+    at 360 Hz), so the object sinks millimetres into plate and pads and rattles, an error that shrinks only
+    with h. The discrete solve makes the contact forces and the damped motion one implicit step."""
     spec = mujoco.MjSpec()
     spec.modelname = "scoop_gym"
     opt = spec.option
     opt.timestep = settings.time_step
     opt.gravity = [0.0, 0.0, -GRAVITY]
-    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.integrator = mujoco.mjtIntegrator.mjINT_DISCRETE
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if settings.cone_friction else mujoco.mjtCone.mjCONE_PYRAMIDAL
     spec.compiler.autolimits = True
@@ -115,6 +124,7 @@ def add_object(spec: mujoco.MjSpec, obj, layout, rolling: float, spinning: float
     """The object as a free body ``object`` at its resting pose (yaw ``layout.object_yaw``), with the layout's mass
     (inertia scaled with it) and friction."""
     from scoop_gym.objects.builder import object_rgba, principal_inertia
+    from scoop_gym.objects.decomposition import COLLISION_MARGIN
 
     body = spec.worldbody.add_body(name="object", pos=[0.0, 0.0, 0.0],
                                    quat=wxyz(quaternion_from_euler([0.0, 0.0, layout.object_yaw])))
@@ -142,12 +152,14 @@ def add_object(spec: mujoco.MjSpec, obj, layout, rolling: float, spinning: float
             name = f"object_part{i}"
             spec.add_mesh(name=name, uservert=np.asarray(vertices, dtype=float).ravel().tolist())
             shapes.append(dict(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name))
+    # Concave objects' parts are PyBullet's, shrunk by its collision margin; convex ones are the true hull.
+    margin = COLLISION_MARGIN if obj.shape not in ("sphere", "cylinder", "box") and obj.is_concave else 0.0
     surfaces = []
     for i, shape in enumerate(shapes):
         name = f"object{i}"
         geom = body.add_geom(name=name, rgba=rgba, **shape)
         _no_collision(geom)
-        surfaces.append(Surface(name, "object", layout.object_friction, spinning, rolling))
+        surfaces.append(Surface(name, "object", layout.object_friction, spinning, rolling, margin=margin))
     return surfaces
 
 

@@ -179,8 +179,14 @@ class MujocoWorld(World):
             owner[gid] = OWNERS.index(s.owner)
             plate[gid] = s.plate
         self._owner, self._plate = owner, plate
+        self._owner_list, self._plate_list = owner.tolist(), plate.tolist()
         self._object = m.body("object").id
         self._force = np.zeros(6)
+        self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        # The hand's bodies (the wrist's carriers too, which touch nothing), for the wrench; none before the hand.
+        root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "wrist_x")
+        self._hand_root = root
+        self._hand_bodies = np.flatnonzero(m.body_rootid == root) if root >= 0 else np.zeros(0, dtype=int)
         self._step = self._stepper()
 
     def _stepper(self):
@@ -196,47 +202,66 @@ class MujocoWorld(World):
 
     # -- readings -------------------------------------------------------------------------------
     def read_contacts(self, hand, origin) -> ContactReading:
+        """This step's contacts. The wrench is MuJoCo's own sum of the contact forces on the hand's bodies
+        (``cfrc_ext`` after ``mj_rnePostConstraint``; the wrist has no equality constraint that would add to
+        it), moved to {H}'s origin; the normal forces per pair of bodies come from the contacts' constraint
+        forces (with the friction pyramid, a contact's normal force is the sum of its edges' forces). Scalar
+        Python: a step has 0-30 contacts, too few for numpy's per-call cost."""
         m, d = self.model, self.data
         n = d.ncon
-        hand_wall = hand_object = scoop_object = object_table = object_wall = 0.0
+        sums = [0.0] * 5  # hand_wall, hand_object, scoop_object, object_table, object_wall
         touching_wall = touching_object = False
         wrench = np.zeros(6)
         if n:
             contacts = d.contact
-            geoms = contacts.geom[:n]
-            owners = self._owner[geoms]
-            plate = self._plate[geoms].any(axis=1)
-            force = self._force
-            forces = np.empty((n, 3))
-            for i in range(n):
-                mujoco.mj_contactForce(m, d, i, force)
-                forces[i] = force[:3]
-            # World-frame force on each pair's second geom (the contact frame's rows are its axes).
-            world = np.einsum("nij,ni->nj", contacts.frame[:n].reshape(n, 3, 3), forces)
-            normal = forces[:, 0]
-            on_hand = owners == _HAND
-            hand_rows = on_hand.any(axis=1)
-            if hand_rows.any():
-                sign = np.where(on_hand[:, 1], 1.0, -1.0)[hand_rows]
-                f = world[hand_rows] * sign[:, None]
-                r = contacts.pos[:n][hand_rows] - np.asarray(origin, dtype=float)
-                wrench[:3] = f.sum(axis=0)
-                wrench[3:] = (r[:, [1, 2, 0]] * f[:, [2, 0, 1]] - r[:, [2, 0, 1]] * f[:, [1, 2, 0]]).sum(axis=0)
-                other = owners[hand_rows].sum(axis=1) - _HAND
-                on_wall, on_object = other == _WALL, other == _OBJECT
-                touching_wall, touching_object = bool(on_wall.any()), bool(on_object.any())
-                hand_normal = normal[hand_rows]
-                hand_wall = float(hand_normal[on_wall].sum())
-                hand_object = float(hand_normal[on_object].sum())
-                scoop_object = float(hand_normal[on_object & plate[hand_rows]].sum())
-            object_rows = ~hand_rows & (owners == _OBJECT).any(axis=1)
-            if object_rows.any():
-                other = owners[object_rows].sum(axis=1) - _OBJECT
-                object_table = float(normal[object_rows][other == _TABLE].sum())
-                object_wall = float(normal[object_rows][other == _WALL].sum())
+            geoms = contacts.geom[:n].tolist()
+            normals = self._normal_forces(n, contacts)
+            owner, plate = self._owner_list, self._plate_list
+            touches_hand = False
+            for (g1, g2), normal in zip(geoms, normals, strict=True):
+                a, b = owner[g1], owner[g2]
+                if a == _HAND or b == _HAND:
+                    touches_hand = True
+                    other = b if a == _HAND else a
+                    if other == _WALL:
+                        touching_wall = True
+                        sums[0] += normal
+                    elif other == _OBJECT:
+                        touching_object = True
+                        sums[1] += normal
+                        if plate[g1] or plate[g2]:
+                            sums[2] += normal
+                elif a == _OBJECT or b == _OBJECT:
+                    other = b if a == _OBJECT else a
+                    if other == _TABLE:
+                        sums[3] += normal
+                    elif other == _WALL:
+                        sums[4] += normal
+            if touches_hand:
+                mujoco.mj_rnePostConstraint(m, d)
+                tx, ty, tz, fx, fy, fz = d.cfrc_ext[self._hand_bodies].sum(axis=0).tolist()
+                cx, cy, cz = d.subtree_com[self._hand_root].tolist()
+                ox, oy, oz = np.asarray(origin, dtype=float).tolist()
+                rx, ry, rz = cx - ox, cy - oy, cz - oz  # the torques are about the hand tree's centre of mass
+                wrench[:] = (fx, fy, fz, tx + ry * fz - rz * fy, ty + rz * fx - rx * fz, tz + rx * fy - ry * fx)
+        hand_wall, hand_object, scoop_object, object_table, object_wall = sums
         scoop = scoop_object if hand is not None and hand.scoop is not None else None
         return ContactReading(hand_wall, hand_object, scoop, object_table, object_wall, touching_wall,
                               touching_object, wrench)
+
+    def _normal_forces(self, n: int, contacts) -> list[float]:
+        """The normal force of each of this step's ``n`` contacts, N."""
+        d = self.data
+        address = contacts.efc_address[:n].tolist()
+        if self._elliptic or min(address) < 0:  # elliptic cones, or a contact without rows: MuJoCo's reading
+            out = []
+            for i in range(n):
+                mujoco.mj_contactForce(self.model, d, i, self._force)
+                out.append(float(self._force[0]))
+            return out
+        # Pyramid: the rows of a contact are its 2·(dim − 1) edges, each carrying its share of the normal force.
+        efc = d.efc_force
+        return [float(efc[a:a + 2 * (k - 1)].sum()) for a, k in zip(address, contacts.dim[:n].tolist(), strict=True)]
 
     def object_pose(self) -> tuple:
         d, i = self.data, self._object
@@ -273,3 +298,4 @@ class MujocoWorld(World):
             self._close_renderer()
         except Exception:  # interpreter shutdown: the GL context may be gone already
             pass
+
