@@ -9,7 +9,9 @@ every published table still holds. ``docs/fingerprints/rollouts.json`` holds tho
 published tables, with the machine and versions they were taken on; they are reproducible on one
 machine, not across machines (numpy's BLAS kernels and PyBullet's builds round differently). After a
 change that is meant to alter the physics, rerun the published studies and record new fingerprints
-(``--out docs/fingerprints/rollouts.json``). Those of physics version 3 are kept in
+(``--out docs/fingerprints/rollouts.json``); ``--engine mujoco --out docs/fingerprints/rollouts-mujoco.json``
+records the same episodes on the MuJoCo engine (again after a change to the port, with MUJOCO_MODEL_VERSION
+bumped). Those of physics version 3 are kept in
 ``rollouts-v3.json``; they replay at commit 3957bcc (version 4 damped the joints and moved the SoftHand's
 fingers). About 1.5 minutes on
 one core.
@@ -22,7 +24,7 @@ import json
 import sys
 
 from scoop_gym import provenance
-from scoop_gym.sim.settings import PHYSICS_VERSION
+from scoop_gym.sim.settings import MUJOCO_MODEL_VERSION, PHYSICS_VERSION
 from scoop_gym.validation import fingerprint_drift, fingerprint_machine, rollout_fingerprints
 
 
@@ -36,8 +38,11 @@ def main(argv: list[str] | None = None) -> int:
     prints = rollout_fingerprints(engine=args.engine)
     machine = fingerprint_machine()
     with open(args.out, "w", encoding="utf-8") as fh:
-        json.dump({"machine": machine, "lock": provenance.describe()["lock"], "physics_version": PHYSICS_VERSION,
-                   "engine": args.engine, "episodes": prints}, fh, indent=1, sort_keys=True)
+        versions = {"physics_version": PHYSICS_VERSION, "engine": args.engine}
+        if args.engine == "mujoco":
+            versions["mujoco_model_version"] = MUJOCO_MODEL_VERSION
+        json.dump({"machine": machine, "lock": provenance.describe()["lock"], **versions, "episodes": prints}, fh,
+                  indent=1, sort_keys=True)
     print(f"{len(prints)} episodes, {sum(v[2] for v in prints.values())} successes -> {args.out}")
     if not args.compare:
         return 0

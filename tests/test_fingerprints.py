@@ -36,6 +36,7 @@ from scoop_gym.validation import (
 FINGERPRINTS = Path(__file__).resolve().parents[1] / "docs" / "fingerprints"
 RECORDED = FINGERPRINTS / "rollouts.json"
 RECORDED_V3 = FINGERPRINTS / "rollouts-v3.json"
+RECORDED_MUJOCO = FINGERPRINTS / "rollouts-mujoco.json"  # the same episodes on the MuJoCo engine
 
 
 def test_the_recorded_fingerprints_are_of_this_physics_version():
@@ -64,6 +65,22 @@ def test_rollouts_match_the_recorded_fingerprints():
     assert r["passed"], f"rollouts moved beyond another machine's rounding: {r['drift'].summary()}"
     warnings.warn(f"fingerprints recorded on {r['recorded_on']}, this is {r['here']}: {r['drift'].summary()}",
                   stacklevel=1)
+
+
+def test_mujoco_rollouts_match_their_recorded_fingerprints():
+    # The file says its engine: the replay runs there. A change to the MuJoCo port bumps MUJOCO_MODEL_VERSION and
+    # records this file again.
+    from scoop_gym.sim.settings import MUJOCO_MODEL_VERSION
+
+    stored = json.loads(RECORDED_MUJOCO.read_text())
+    assert stored["engine"] == "mujoco" and stored["mujoco_model_version"] == MUJOCO_MODEL_VERSION
+    r = determinism_check(RECORDED_MUJOCO, _tested_cases())
+    if r["same_machine"]:
+        assert r["drift"].identical == r["drift"].episodes == 20, r["drift"].summary()
+        return
+    assert r["passed"], f"MuJoCo rollouts moved beyond another machine's rounding: {r['drift'].summary()}"
+    warnings.warn(f"MuJoCo fingerprints recorded on {r['recorded_on']}, this is {r['here']}: "
+                  f"{r['drift'].summary()}", stacklevel=1)
 
 
 def test_validate_reports_determinism_and_fails_on_a_changed_episode(tmp_path, capsys):
@@ -98,9 +115,11 @@ def test_the_tolerance_tells_physics_versions_apart():
 
 
 def test_the_recorded_fingerprints_say_where_they_were_taken():
-    for path in (RECORDED, RECORDED_V3):
+    # The current ones were taken from the lock; version 3's from the lock of their day (before MuJoCo joined it).
+    for path in (RECORDED, RECORDED_MUJOCO, RECORDED_V3):
         recorded = json.loads(path.read_text())
-        assert set(recorded["machine"]) == set(fingerprint_machine()) and recorded["lock"] == lock_id()
+        assert set(recorded["machine"]) == set(fingerprint_machine()), path.name
+        assert (recorded["lock"] == lock_id()) == (path != RECORDED_V3), path.name
     assert json.loads(RECORDED_V3.read_text())["physics_version"] == 3
 
 
