@@ -50,7 +50,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True,
                                         engine=args.engine)
         result["solver"] = r
-        print(f"solver ({args.engine}, {settings.label}): {r['trials']} trials, agreement "
+        print(f"solver ({args.engine}, {settings.label_on(args.engine)}): {r['trials']} trials, agreement "
               f"{100 * r['agreement']:.1f}% with the 4x finer step ({r['successes']} vs {r['reference_successes']} "
               f"successes; {r['seconds']:.0f} s vs {r['reference_seconds']:.0f} s)")
     if "memory" in what:

@@ -38,6 +38,13 @@ class SolverSettings:
         friction = "cone" if self.cone_friction else "pyramid"
         return f"{round(1.0 / self.time_step)} Hz, {self.solver_iterations} iterations, friction {friction}"
 
+    def label_on(self, engine: str) -> str:
+        """:attr:`label` for ``engine``: MuJoCo's Newton solver iterates to its tolerance, not a fixed count."""
+        if engine != "mujoco":
+            return self.label
+        friction = "cone" if self.cone_friction else "pyramid"
+        return f"{round(1.0 / self.time_step)} Hz, Newton solver, friction {friction}"
+
     @property
     def control_dt(self) -> float:
         """Control period, s."""
