@@ -253,3 +253,24 @@ def test_the_commands_run_on_mujoco(tmp_path, capsys):
     with pytest.raises(SystemExit) as refused:  # argparse names the choices
         main(["evaluate", "--hand", "ssg", "--engine", "physx"])
     assert refused.value.code == 2 and "pybullet" in capsys.readouterr().err
+
+
+def test_collect_and_eval_run_on_mujoco(tmp_path):
+    import json
+
+    from scoop_gym.cli import main
+
+    data = tmp_path / "data"
+    assert main(["collect", "--hand", "ssg", "--scoops", "OS", "--objects", "foam_ball", "--entries", "1",
+                 "--trials", "1", "--augment", "0", "--workers", "1", "--engine", "mujoco", "--out", str(data)]) == 0
+    settings = json.loads((data / "dataset.json").read_text())
+    assert settings["engine"] == "mujoco" and "mujoco_model_version" in settings
+    # The same folder on the other engine is another dataset: refused, not mixed.
+    assert main(["collect", "--hand", "ssg", "--scoops", "OS", "--objects", "foam_ball", "--entries", "1",
+                 "--trials", "1", "--augment", "0", "--workers", "1", "--out", str(data)]) == 2
+    out = tmp_path / "random.json"
+    assert main(["eval", "--baseline", "random", "--env", "ScoopGrasp-v0", "--engine", "mujoco", "--episodes", "1",
+                 "--out", str(out)]) == 0
+    assert out.is_file()
+    assert main(["eval", "--baseline", "random", "--env", "ScoopGrasp-v0", "--engine", "mujoco", "--env-kwargs",
+                 "engine=pybullet", "--episodes", "1", "--out", str(out)]) == 2
