@@ -112,10 +112,14 @@ History:
 """
 
 
-MUJOCO_MODEL_VERSION = 1
+MUJOCO_MODEL_VERSION = 2
 """Version of the MuJoCo port (``sim/mujoco/``): how the description is built in MuJoCo and stepped there.
 
 On top of :data:`PHYSICS_VERSION` (the description both engines share), MuJoCo trial logs carry it, so that a
 change to the port reruns MuJoCo's trials instead of reusing them. Bump it in the commit that changes any
 MuJoCo rollout on purpose.
+
+History:
+    1. The first port: the discrete integrator, the force-limited wrist servo, PyBullet's contact rules as pairs.
+    2. MuJoCo's libccd collider instead of its native one (wrong normals on a box edge against a cylinder).
 """

@@ -74,6 +74,11 @@ def new_spec(settings: SolverSettings) -> mujoco.MjSpec:
     opt.integrator = mujoco.mjtIntegrator.mjINT_DISCRETE
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC if settings.cone_friction else mujoco.mjtCone.mjCONE_PYRAMIDAL
+    # MuJoCo's libccd collider (MPR) rather than its native one: on a finger's box edge against a cylinder's
+    # side the native collider returned the box face's normal (along the phalanx's width, at right angles to
+    # its closing motion: fingertips slid past a drink can under 100 N), where the true normal and Bullet's
+    # (GJK/EPA) are radial; libccd gives the radial normal.
+    opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_NATIVECCD)
     spec.compiler.autolimits = True
     spec.compiler.degree = False  # angles in rad, as everywhere in scoop_gym
     spec.visual.global_.offwidth = 640
@@ -215,7 +220,6 @@ class HandModel:
         hinge: the scoop hinge joint's name, or None.
         plate_body: the scoop body's name, or None.
         surfaces: the hand's contact surfaces.
-        mass: total mass, kg.
     """
 
     joints: list[str] = field(default_factory=list)
@@ -225,7 +229,6 @@ class HandModel:
     hinge: str | None = None
     plate_body: str | None = None
     surfaces: list[Surface] = field(default_factory=list)
-    mass: float = 0.0
 
 
 def add_hand(spec: mujoco.MjSpec, hand: HandSpec, scoop, position, orientation) -> HandModel:
@@ -248,7 +251,6 @@ def add_hand(spec: mujoco.MjSpec, hand: HandSpec, scoop, position, orientation) 
                rolling=hand.pad_loss_factor * a * hand.finger_friction, stiffness=hand.pad_stiffness,
                damping=hand.pad_damping)
     out.surfaces.append(Surface("palm", "hand", mass=hand.palm_mass, **pad))
-    out.mass = hand.palm_mass
 
     if scoop is not None:
         t, w, length = scoop.thickness, scoop.width, scoop.length
@@ -276,7 +278,6 @@ def add_hand(spec: mujoco.MjSpec, hand: HandSpec, scoop, position, orientation) 
         actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         actuator.forcerange = [-hand.hinge_yield, hand.hinge_yield]
         out.hinge, out.plate_body = "hinge", "scoop"
-        out.mass += scoop.mass
 
     for finger in hand.fingers:
         parent, link_pos, link_quat = palm, list(finger.base), wxyz(quaternion_from_euler(finger.base_rpy))
@@ -303,7 +304,6 @@ def add_hand(spec: mujoco.MjSpec, hand: HandSpec, scoop, position, orientation) 
             out.actuators.append(name)
             out.closed.append(0.0 if j.passive else j.closed)
             out.passive.append(j.passive)
-            out.mass += j.mass
             parent, link_pos, link_quat = body, [0.0, 0.0, j.length], [1.0, 0.0, 0.0, 0.0]
     _add_wrist_servos(spec)
     return out

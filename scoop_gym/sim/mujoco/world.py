@@ -44,7 +44,6 @@ class MujocoHand(Hand):
         self._plate = None if layout.plate_body is None else m.body(layout.plate_body).id
         if layout.hinge is not None:
             self._data.ctrl[m.actuator(layout.hinge).id] = spec.hinge_stop
-        self.mass = layout.mass
         self.orientation = tuple(orientation)
         self.target = np.asarray(position, dtype=float)
         self.sigma = 0.0
@@ -123,8 +122,6 @@ class MujocoWorld(World):
     def reset_world(self) -> None:
         self._spec = build.new_spec(self.settings)
         self._surfaces: list[Surface] = []
-        self._layout = None
-        self._object_mass = self._hand_mass = 0.0
         self.model = self.data = None
         self.hand: MujocoHand | None = None
         self._close_renderer()
@@ -141,8 +138,6 @@ class MujocoWorld(World):
         self._surfaces += build.add_table_and_wall(self._spec, layout, WALL_HALF, wall_centre(layout),
                                                    TABLE_FRICTION, WALL_FRICTION)
         self._surfaces += build.add_object(self._spec, obj, layout, ROLLING_FRICTION, SPINNING_FRICTION)
-        self._object_mass = layout.object_mass
-        self._layout = layout
         self._compile()
 
     def add_hand(self, spec, scoop, position, orientation) -> MujocoHand:
@@ -150,7 +145,6 @@ class MujocoWorld(World):
             raise RuntimeError("this world has a hand already; reset_world() first")
         hand = build.add_hand(self._spec, spec, scoop, position, orientation)
         self._surfaces += hand.surfaces
-        self._hand_mass = hand.mass
         self._compile()
         self.hand = MujocoHand(self, spec, scoop, hand, position, orientation)
         return self.hand
