@@ -11,6 +11,7 @@ from scoop_gym.envs import MAX_EPISODE_STEPS
 from scoop_gym.grasp.quality import ferrari_canny, gii, grasp_matrix, min_singular_value
 from scoop_gym.grasp.topgrasp import DesignEvaluation, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec, load_object_set, resolve_objects
+from scoop_gym.sim import ENGINES
 from scoop_gym.sim.settings import SolverSettings
 from scoop_gym.trials import TrialOutcome, run_trials, summarize
 
@@ -30,8 +31,8 @@ for _id, _entry in _ENVS.items():
     register(id=_id, entry_point=_entry, max_episode_steps=MAX_EPISODE_STEPS[_id])
 
 __all__ = [
-    "CATALOGS", "ENV_IDS", "ORIGINAL_SCOOP", "SUPPORTED_HANDS", "ControllerGains", "DesignEvaluation", "ObjectSpec",
-    "ScoopDesign", "TopGraspEvaluator",
+    "CATALOGS", "ENGINES", "ENV_IDS", "ORIGINAL_SCOOP", "SUPPORTED_HANDS", "ControllerGains", "DesignEvaluation",
+    "ObjectSpec", "ScoopDesign", "TopGraspEvaluator",
     "ScoopGraspController", "SolverSettings", "TrialOutcome", "ferrari_canny", "gii", "grasp_matrix",
     "load_object_set", "min_singular_value", "resolve_objects", "resolve_scoop", "run_trials", "summarize",
 ]

@@ -103,7 +103,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     - ``wall_angle``: γc in rad, or ``None`` to draw it uniformly in [0, 2π) per reset.
     - ``gap``: object-to-wall distance in m, or ``None`` to draw it per reset.
     - ``randomize``: apply the pose/friction/mass randomization (default True).
-    - ``render_mode``: ``None``, ``"rgb_array"`` (headless TinyRenderer) or ``"human"`` (GUI).
+    - ``render_mode``: ``None``, ``"rgb_array"`` (headless: PyBullet's TinyRenderer, MuJoCo's off-screen renderer)
+      or ``"human"`` (PyBullet's GUI; refused on MuJoCo).
     - ``obs_mode``: ``"state"`` or ``"voxel"``.
     - ``solver``: :class:`scoop_gym.sim.settings.SolverSettings` (time step, iterations, substeps, friction model).
     - ``max_episode_steps``: control steps before truncation (default 200).
@@ -111,6 +112,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
       faces the wall (yaw = γc, or γc + π at random). With a yaw, the wall stands at
       ``wall_angle − object_yaw`` in the object's own frame: the object–wall pairs of the
       design set (``scoop-gym design``) are replayed with ``object_yaw=0``.
+    - ``engine``: the physics engine, ``"pybullet"`` (default) or ``"mujoco"`` (the mujoco extra): the same
+      hands, scene, task, observations and rewards (docs/engines.md).
     - ``hand_yaw``: an extra turn of the hand about the vertical, rad, on top of the plate-parallel
       start orientation (default 0). With no scoop it sets the hand pose of a grasp from a chosen
       pose (:class:`scoop_gym.control.pose_grasp.PoseGraspController`, with
@@ -130,7 +133,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
       closing in 1 s, SSG fingers that close onto the original scoop, the SoftHand's URDF kinematics with
       an opposable thumb), a smooth lift, and 200 control steps (5 s) per episode instead of 160. Physics
       version 4: damped finger joints, the settle before an episode on the springs, the SoftHand's palm and
-      finger bases from the URDF's palm link. The id stays v0 (SPEC's contract); versions 1 and 2 replay at
+      finger bases from the URDF's palm link. The ``engine`` argument (MuJoCo beside PyBullet; PyBullet's rollouts
+      unchanged). The id stays v0 (SPEC's contract); versions 1 and 2 replay at
       commit 13c5f89, version 3 at 3957bcc.
     """
 
