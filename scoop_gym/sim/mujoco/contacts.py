@@ -15,8 +15,8 @@ that each pair gets the coefficients PyBullet would give it (docs/engines.md):
   the soft surface's link (a finger phalanx, the plate, the palm): the lighter side of every such contact,
   hence the one that sets its effective mass. Then a pad pressed with F would sink F/K, as in PyBullet — but
   MuJoCo scales R with its own diagonal estimate of the row's inverse mass, which under the discrete integrator
-  (model.new_spec) is the effective metric's, damper included: the pads come out far stiffer than K (about
-  1.6e5 N/m at an SSG fingertip under 2 N, 360 Hz), an open deviation. Rigid pairs
+  (model.new_spec) is the effective metric's, dampers included: the soft contacts come out far stiffer than K
+  (10⁵–10⁷ N/m at 360 Hz), an open deviation (docs/engines.md, "What is still different"). Rigid pairs
   take MuJoCo's defaults at the stiffest stable time constant, two physics steps.
 
 Hand links never collide with each other, as in PyBullet's multibodies.
