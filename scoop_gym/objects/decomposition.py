@@ -128,7 +128,7 @@ def convex_parts_file(
         with _quiet_stdout():
             pb.vhacd(src, out, log, **params)
         raw = Path(out).read_text() if os.path.isfile(out) else ""
-        parts = [clip_hull(points, mesh.bounds) for points in _read_parts(raw, stretch)]
+        parts = [clip_hull(points, mesh.bounds) for points in read_parts(raw, stretch)]
         parts = [part for part in parts if part is not None]
         if not parts:
             raise RuntimeError(f"V-HACD produced no convex parts for a mesh with {len(mesh.faces)} faces")
@@ -152,7 +152,7 @@ def _tie_break(extents: np.ndarray) -> np.ndarray:
     return stretch
 
 
-def _read_parts(obj_text: str, stretch: np.ndarray) -> list[np.ndarray]:
+def read_parts(obj_text: str, stretch: np.ndarray) -> list[np.ndarray]:
     """Vertices of each ``o`` group of a V-HACD OBJ, with the tie-break stretch undone."""
     parts: list[list[list[float]]] = []
     for line in obj_text.splitlines():

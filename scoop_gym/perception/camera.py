@@ -229,7 +229,7 @@ def capture(pb_client: Any, camera: DepthCamera, eye: Sequence[float], target: S
     """
     if not isinstance(camera, DepthCamera):
         raise ValueError(f"camera must be a DepthCamera, got {type(camera).__name__}")
-    e, t, u = (_vector(v, name) for v, name in ((eye, "eye"), (target, "target"), (up, "up")))
+    e, t, u = (checked_point(v, name) for v, name in ((eye, "eye"), (target, "target"), (up, "up")))
     forward = t - e
     if np.linalg.norm(forward) < 1e-9:
         raise ValueError("capture: target must differ from eye")
@@ -248,7 +248,8 @@ def capture(pb_client: Any, camera: DepthCamera, eye: Sequence[float], target: S
                       camera_pose=pose, view_matrix=view, projection_matrix=projection)
 
 
-def _vector(value: Any, name: str) -> np.ndarray:
+def checked_point(value: Any, name: str) -> np.ndarray:
+    """``value`` as a finite 3-vector (a camera's eye, target or up, world frame); a ValueError names ``name``."""
     v = np.asarray(value, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ValueError(f"capture: {name} must be three finite numbers (m, world), got {value!r}")

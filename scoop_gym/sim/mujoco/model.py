@@ -115,14 +115,14 @@ def object_parts(obj) -> list[np.ndarray] | None:
     """The convex parts of a concave object, (n, 3) vertex arrays in its resting frame, m; None for one convex
     shape. They are PyBullet's parts (shipped for built-in objects, else V-HACD's, cached)."""
     from scoop_gym.objects import geometry
-    from scoop_gym.objects.decomposition import _read_parts, convex_parts_file
+    from scoop_gym.objects.decomposition import convex_parts_file, read_parts
 
     if obj.shape in ("sphere", "cylinder", "box") or not obj.is_concave:
         return None
     import pybullet  # V-HACD is PyBullet's; only used when the parts are not cached
 
     path = convex_parts_file(pybullet, geometry.shape_mesh(obj.shape, obj.params))
-    return _read_parts(Path(path).read_text(), np.ones(3))
+    return read_parts(Path(path).read_text(), np.ones(3))
 
 
 def add_object(spec: mujoco.MjSpec, obj, layout, rolling: float, spinning: float) -> list[Surface]:

@@ -45,11 +45,11 @@ def _opengl_matrices(pose: np.ndarray, camera) -> tuple[tuple[float, ...], tuple
 def ray_depth(model, data, camera, eye, target, up=(0.0, 0.0, 1.0)):
     """One :class:`~scoop_gym.perception.camera.DepthFrame`: depth along the optical axis (m, 0 = no return
     before ``camera.far``), the MuJoCo body id per pixel (−1: nothing), the camera's intrinsics and pose."""
-    from scoop_gym.perception.camera import DepthCamera, DepthFrame, _vector
+    from scoop_gym.perception.camera import DepthCamera, DepthFrame, checked_point
 
     if not isinstance(camera, DepthCamera):
         raise ValueError(f"camera must be a DepthCamera, got {type(camera).__name__}")
-    e, t, u = (_vector(v, name) for v, name in ((eye, "eye"), (target, "target"), (up, "up")))
+    e, t, u = (checked_point(v, name) for v, name in ((eye, "eye"), (target, "target"), (up, "up")))
     pose = look_at(e, t, u)
     K = camera.intrinsics()
     w, h = camera.width, camera.height
