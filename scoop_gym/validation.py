@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scoop_gym.sim import ENGINES
 from scoop_gym.sim.settings import PHYSICS_VERSION as PHYSICS_VERSION  # re-exported; it lives with the solver
 from scoop_gym.sim.settings import SolverSettings
 
@@ -122,7 +123,7 @@ def engine_agreement(hands=("ssg", "softhand"), objects: str = "training", trial
     for hand in hands:
         scoops = ",".join([*CATALOGS[hand], NO_SCOOP_NAME])
         runs = {}
-        for engine in ("pybullet", "mujoco"):
+        for engine in ENGINES:
             log = None if log_dir is None else Path(log_dir) / f"{hand}-{engine}.trials.jsonl"
             if log is not None:
                 log.parent.mkdir(parents=True, exist_ok=True)
@@ -154,7 +155,7 @@ def engine_agreement(hands=("ssg", "softhand"), objects: str = "training", trial
 def _engine_conclusions(cells: list[dict], none: str) -> dict:
     """The conclusions each engine draws from one hand's cells: which scoops beat none, each object's best."""
     out: dict = {"agreement": float(np.mean([c["agree"] for c in cells]))}
-    for engine in ("pybullet", "mujoco"):
+    for engine in ENGINES:
         mean = {}
         for c in cells:
             mean.setdefault(c["scoop"], []).append(c[engine])

@@ -24,6 +24,7 @@ import json
 import sys
 
 from scoop_gym import provenance
+from scoop_gym.sim import ENGINES
 from scoop_gym.sim.settings import MUJOCO_MODEL_VERSION, PHYSICS_VERSION
 from scoop_gym.validation import fingerprint_drift, fingerprint_machine, rollout_fingerprints
 
@@ -32,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="where to write the fingerprints (JSON)")
     parser.add_argument("--compare", help="recorded fingerprints; exit 1 if any episode differs")
-    parser.add_argument("--engine", default="pybullet", choices=("pybullet", "mujoco"),
+    parser.add_argument("--engine", default="pybullet", choices=ENGINES,
                         help="physics engine (default: pybullet); the file records it")
     args = parser.parse_args(argv)
     prints = rollout_fingerprints(engine=args.engine)

@@ -76,10 +76,13 @@ def test_the_mujoco_pairs_follow_pybullets_combination_rules():
         pad, obj = get_hand("ssg").finger_friction, get_object("cracker_box").friction
         by_name = dict(zip(names, m.pair_friction, strict=True))
         assert by_name[("object0", "left2")][0] == pytest.approx(pad * obj)  # the product, not MuJoCo's max
-        owners = {n: n.split("0")[0] for pair in names for n in pair}
-        assert not any(a in ("palm", "plate") and b in ("palm", "plate") for a, b in names)  # no hand-hand pairs
+        owner = env.world._owner  # per geom: 1 hand, 2 object, 3 table, 4 wall
+        pairs = [(owner[a], owner[b]) for a, b in zip(m.pair_geom1, m.pair_geom2, strict=True)]
+        assert (1, 1) not in pairs and {3, 4} not in [set(p) for p in pairs]  # no hand-hand, no table-wall pairs
+        hand_geoms = int((owner == 1).sum())
+        assert pairs.count((1, 2)) + pairs.count((2, 1)) == hand_geoms  # every hand geom meets the (one-part) box
         assert ("table", "object0") in names and ("wall", "object0") in names
-        assert owners  # every collision comes from a pair: no geom collides by contype/conaffinity
+        # Every collision comes from a pair: no geom collides by contype/conaffinity.
         assert not (m.geom_contype.any() or m.geom_conaffinity.any())
     finally:
         env.close()

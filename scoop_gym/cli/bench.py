@@ -6,6 +6,7 @@ import argparse
 
 from scoop_gym.cli.common import add_solver_args, solver_from_args
 from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS
+from scoop_gym.sim import ENGINES
 
 
 def add_commands(sub) -> None:
@@ -16,7 +17,7 @@ def add_commands(sub) -> None:
                    help="comma list: trials (dynamic trials, env overhead, pool) and/or design (quasi-static "
                         "evaluator, GA per pair, design pool) (default: both)")
     add_solver_args(p, "the trial benchmarks")
-    p.add_argument("--engine", default="pybullet", choices=("pybullet", "mujoco", "both"),
+    p.add_argument("--engine", default="pybullet", choices=(*ENGINES, "both"),
                    help="physics engine of the trial benchmarks; both: each through every measure in one run, "
                         "with MuJoCo's trials/s/core over PyBullet's (default: pybullet)")
     p.add_argument("--quality", default=DEFAULT_QUALITY,
@@ -39,7 +40,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--quality: expected one of {', '.join(QUALITY_METRICS)}, got {args.quality!r}")
     result: dict = {"machine": bench.machine_info()}
     if "trials" in what:
-        engines = ("pybullet", "mujoco") if args.engine == "both" else (args.engine,)
+        engines = ENGINES if args.engine == "both" else (args.engine,)
         result.update(bench.run(quick=args.quick, solver=solver, engines=engines))
     if "design" in what:
         from scoop_gym.agents.design import bench as design_bench

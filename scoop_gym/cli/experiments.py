@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from scoop_gym.cli.common import add_engine_arg, check_positive, check_positives
+from scoop_gym.sim import ENGINES
 
 
 def add_commands(sub) -> None:
@@ -33,7 +34,7 @@ def _add_experiment(sub) -> None:
     p.add_argument("--pose-trials", type=int, default=3, help="Exp 3: trials per pose in round one (default: 3)")
     p.add_argument("--seed", type=int, default=0, help="Exp 3: seed of the pose search (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="Exp 3: processes (default: all cores)")
-    p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"),
+    p.add_argument("--engine", default=None, choices=ENGINES,
                    help="Exp 3: the physics engine of the no-scoop trials; it must be the one TEST was collected "
                         "on (default: TEST's)")
     p.add_argument("--out", default=None, help="output folder (default: TEST/expN)")

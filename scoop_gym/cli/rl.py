@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from scoop_gym.cli.common import PROG, check_positive
+from scoop_gym.sim import ENGINES
 
 
 def add_commands(sub) -> None:
@@ -32,7 +33,7 @@ def _add_train(sub) -> None:
                    help="override hyperparameters (values are YAML; null deletes, e.g. env_wrapper=null)")
     p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
                    help="override env arguments (values are YAML), e.g. dataset=runs/ssg/data")
-    p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"),
+    p.add_argument("--engine", default=None, choices=ENGINES,
                    help="physics engine of the env (the same as --env-kwargs engine=...; default: the env's, "
                         "pybullet, or the run's own for a RUN)")
     p.add_argument("--tag", default=None, help="suffix of the run folder name (e.g. scratch)")
@@ -72,7 +73,7 @@ def _add_eval(sub) -> None:
     p.add_argument("--seed", type=int, default=100, help="seed of the evaluation env (default: 100)")
     p.add_argument("--env-kwargs", nargs="+", default=None, metavar="KEY=VALUE",
                    help="override env arguments (YAML values; null deletes), e.g. dataset=null objects=novel")
-    p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"),
+    p.add_argument("--engine", default=None, choices=ENGINES,
                    help="physics engine of the env (the same as --env-kwargs engine=...; default: the env's, "
                         "pybullet, or the run's own for a RUN)")
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the deterministic policy")
