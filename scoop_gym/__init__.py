@@ -13,7 +13,8 @@ from scoop_gym.grasp.topgrasp import DesignEvaluation, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec, load_object_set, resolve_objects
 from scoop_gym.sim import ENGINES
 from scoop_gym.sim.settings import SolverSettings
-from scoop_gym.trials import TrialOutcome, run_trials, summarize
+from scoop_gym.stats import summarize
+from scoop_gym.trials import TrialOutcome, run_trials
 
 __version__ = "0.1.0"
 

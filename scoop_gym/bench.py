@@ -152,7 +152,7 @@ def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, 
             env.reset(seed=0)
             # The finger joints' springs are part of the physics (physics version 3): their torques are set
             # before every physics step, in the raw loop as in the env.
-            step, drive = env.world.physics_step, env.robot.drive_step
+            step, drive = env.world.physics_step, env.hand.drive_step
             t0 = time.perf_counter()
             for _ in range(control_steps * substeps):
                 drive()
@@ -194,14 +194,14 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
     try:
         obs, info = env.reset(seed=seed)
         actions, commands = [], []
-        robot = env.robot
-        glide = robot.glide_wrist
+        hand = env.hand
+        glide = hand.glide_wrist
 
         def recording_glide(end, substeps, step):
-            commands.append((robot.sigma, end))
+            commands.append((hand.sigma, end))
             glide(end, substeps, step)
 
-        robot.glide_wrist = recording_glide
+        hand.glide_wrist = recording_glide
         trial = run_episode(env, ScoopGraspController(env.control_dt), start=(obs, info),
                             on_step=lambda steps, action, *_: actions.append(action))
         substeps = env.world.settings.substeps
@@ -216,11 +216,11 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
 
         def replay():
             env.reset(seed=seed)
-            robot, step = env.robot, env.world.physics_step
+            hand, step = env.hand, env.world.physics_step
             t0 = time.perf_counter()
             for sigma, end in commands:
-                robot.set_closure(sigma)
-                robot.glide_wrist(end, substeps, step)
+                hand.set_closure(sigma)
+                hand.glide_wrist(end, substeps, step)
             elapsed = time.perf_counter() - t0
             return elapsed, env.world.object_pose()
 

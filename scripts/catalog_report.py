@@ -11,7 +11,7 @@ import statistics
 import sys
 from collections import defaultdict
 
-from scoop_gym.trials import wilson_interval
+from scoop_gym.stats import wilson_interval
 
 
 def members(group: str, scoops: set[str]) -> list[str]:

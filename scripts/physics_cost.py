@@ -24,11 +24,10 @@ import sys
 import time
 from collections.abc import Callable
 
-import pybullet
-
 from scoop_gym.control.scripted import ScoopGraspController
 from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
 from scoop_gym.rollout import run_episode
+from scoop_gym.sim.bullet.client import pybullet
 from scoop_gym.sim.settings import SolverSettings
 
 
@@ -40,8 +39,8 @@ def _engine(**params) -> Callable[[ScoopGraspEnv], None]:
 
 def _no_pad_friction(env: ScoopGraspEnv) -> None:
     pb = env.world.client
-    for link in range(-1, pb.getNumJoints(env.robot.id)):
-        pb.changeDynamics(env.robot.id, link, spinningFriction=0.0, rollingFriction=0.0)
+    for link in range(-1, pb.getNumJoints(env.hand.id)):
+        pb.changeDynamics(env.hand.id, link, spinningFriction=0.0, rollingFriction=0.0)
 
 
 def measure(hand: str, scoop: str, trials: int, iterations: int = 50, after_reset=None,

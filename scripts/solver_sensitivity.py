@@ -48,17 +48,16 @@ def pgs_study(base: SolverSettings) -> tuple[dict[str, SolverSettings], list[tup
 
 def _use_pgs() -> None:
     """Every world built from here on (the pool's workers are forked from this process) solves with MLCP + PGS."""
-    import pybullet
+    from scoop_gym.sim.bullet import BulletWorld
+    from scoop_gym.sim.bullet.client import pybullet
 
-    from scoop_gym.sim.bullet import Sim
-
-    reset_world = Sim.reset_world
+    reset_world = BulletWorld.reset_world
 
     def reset_with_pgs(self):
         reset_world(self)
         self.client.setPhysicsEngineParameter(constraintSolverType=pybullet.CONSTRAINT_SOLVER_LCP_PGS)
 
-    Sim.reset_world = reset_with_pgs
+    BulletWorld.reset_world = reset_with_pgs
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,7 +1,7 @@
 """One rest check for objects on the table, shared by the object and physics tests.
 
-The object is placed as ``ScoopGrasp-v0`` places it (table, wall, object; ``scene.build_scene`` without
-randomization), with no hand, and the physics runs at the default solver settings.
+The object is placed as ``ScoopGrasp-v0`` places it (table, wall, object: ``scene.draw_layout``, then the world's
+``add_scene``, without randomization), with no hand, and the physics runs at the default solver settings.
 """
 
 from __future__ import annotations
@@ -16,12 +16,12 @@ def rest_drift(obj: ObjectSpec, seconds: float = 5.0, wall_angle: float = 0.4, g
 
     Tunnelling into the table, jitter and creep along it all show up as drift.
     """
-    from scoop_gym.scene.scene import Randomization, build_scene
-    from scoop_gym.sim.bullet import Sim
+    from scoop_gym.scene.scene import Randomization, draw_layout
+    from scoop_gym.sim.bullet import BulletWorld
 
-    sim = Sim()
+    sim = BulletWorld()
     try:
-        build_scene(sim, obj, wall_angle, gap, np.random.default_rng(0), Randomization.none())
+        sim.add_scene(obj, draw_layout(obj, wall_angle, gap, np.random.default_rng(0), Randomization.none()))
         start = np.asarray(sim.get_base_pose("object")[0])
         drift = 0.0
         for _ in range(round(seconds / sim.settings.time_step)):

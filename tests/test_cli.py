@@ -13,7 +13,7 @@ import trimesh
 from PIL import Image
 
 from scoop_gym.cli import main
-from scoop_gym.trials import parse_wall_angles
+from scoop_gym.cli.common import parse_wall_angles
 
 ROW_KEYS = {"hand", "scoop", "object", "trials", "successes", "success_rate", "failures", "mean_steps", "engine"}
 
@@ -49,7 +49,7 @@ def test_evaluate_writes_json_rows(tmp_path, capsys):
 
 
 def test_evaluate_runs_at_the_physics_rate_asked(tmp_path, capsys, monkeypatch):
-    import scoop_gym.trials as trials
+    import scoop_gym.trials.run as trials
     from scoop_gym.sim.settings import PHYSICS_V1, SolverSettings
 
     seen = []

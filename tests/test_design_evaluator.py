@@ -15,10 +15,10 @@ from scoop_gym.grasp.convex import ConvexBody
 from scoop_gym.grasp.quality import QUALITY_METRICS, gii, grasp_matrix
 from scoop_gym.grasp.topgrasp import INFEASIBLE_SCORE, MAX_RISE, TopGraspEvaluator, _hand_rotation
 from scoop_gym.hands import FingerSpec, HandSpec, JointSpec, get_hand
-from scoop_gym.hands.base import build_hand
 from scoop_gym.hands.kinematics import finger_chains
 from scoop_gym.objects import ObjectSpec, get_object
-from scoop_gym.sim.bullet import Sim
+from scoop_gym.sim.bullet import BulletWorld
+from scoop_gym.sim.bullet.hand import build_hand
 
 
 def _aligned(design, wall_angle: float) -> np.ndarray:
@@ -29,7 +29,7 @@ def _aligned(design, wall_angle: float) -> np.ndarray:
 @pytest.mark.parametrize("hand", ["ssg", "softhand"])
 def test_finger_kinematics_match_pybullet(hand):
     spec = get_hand(hand)
-    sim = Sim()
+    sim = BulletWorld()
     try:
         pb = sim.client
         position, orientation = [0.1, -0.2, 0.3], pybullet.getQuaternionFromEuler([3.1, 0.2, 0.7])

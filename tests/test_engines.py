@@ -36,7 +36,7 @@ def test_both_engines_place_the_same_scene():
         try:
             env.reset(seed=5)
             states[engine] = (env.layout.wall_angle, env.layout.gap, env.layout.object_mass,
-                              np.asarray(env.world.object_pose()[0]), env.robot.position())
+                              np.asarray(env.world.object_pose()[0]), env.hand.position())
         finally:
             env.close()
     (angle_pb, gap_pb, mass_pb, obj_pb, hand_pb), (angle_mj, gap_mj, mass_mj, obj_mj, hand_mj) = states.values()
@@ -52,7 +52,7 @@ def test_the_open_fingers_close_alike_on_both_engines():
         env = _env(engine, gap=0.1)
         try:
             env.reset(seed=0)
-            hand, step = env.robot, env.world.physics_step
+            hand, step = env.hand, env.world.physics_step
             hand.glide_wrist(hand.target + np.array([0.0, 0.0, 0.2]), 360, step)  # well clear of everything
             hand.set_closure(1.0)
             hand.hold(int(1.5 / env.world.settings.time_step), step)
@@ -111,13 +111,14 @@ def test_the_mujoco_wrist_pushes_with_at_most_its_force_limit(hand):
 
 def test_a_resting_object_stays_put_on_mujoco():
     from scoop_gym.objects import get_object
-    from scoop_gym.scene.scene import Randomization, build_scene
+    from scoop_gym.scene.scene import Randomization, draw_layout
 
     world = make_world("mujoco")
     try:
         for name in ("tea_box", "coffee_mug", "wooden_ball"):
             world.reset_world()
-            build_scene(world, get_object(name), 0.0, 0.02, np.random.default_rng(0), Randomization.none())
+            obj = get_object(name)
+            world.add_scene(obj, draw_layout(obj, 0.0, 0.02, np.random.default_rng(0), Randomization.none()))
             start = np.asarray(world.object_pose()[0])
             for _ in range(int(2.0 / world.settings.time_step)):
                 world.physics_step()
@@ -130,14 +131,15 @@ def test_the_ray_cast_camera_sees_what_tinyrenderer_sees():
     """The same scene through both engines' depth cameras: the same depth where both see something."""
     from scoop_gym.objects import get_object
     from scoop_gym.perception import DepthCamera, place_camera
-    from scoop_gym.scene.scene import Randomization, build_scene
+    from scoop_gym.scene.scene import Randomization, draw_layout
 
     frames = {}
+    mug = get_object("coffee_mug")
     for engine in ENGINES:
         world = make_world(engine)
         try:
-            layout = build_scene(world, get_object("coffee_mug"), 0.7, 0.01, np.random.default_rng(0),
-                                 Randomization.none())
+            layout = draw_layout(mug, 0.7, 0.01, np.random.default_rng(0), Randomization.none())
+            world.add_scene(mug, layout)
             frames[engine] = world.capture_depth(DepthCamera(), *place_camera(layout))
         finally:
             world.close()
@@ -165,7 +167,8 @@ def test_mujoco_voxel_grids_match_pybullets():
 
 def test_trials_keep_the_engines_apart():
     from scoop_gym.objects import get_object
-    from scoop_gym.trials import TrialSpec, run_trials, summarize
+    from scoop_gym.stats import summarize
+    from scoop_gym.trials import TrialSpec, run_trials
 
     spec = TrialSpec("ssg", "OS", None, get_object("foam_ball"), 0, 0.3, None)
     assert spec.key() != TrialSpec(**{**spec.__dict__, "engine": "mujoco"}).key()
@@ -225,8 +228,8 @@ def test_the_mujoco_reading_sums_every_contact_force_on_the_hand(hand):
 
     def check(steps, action, obs, reward, info):
         m, d = world.model, world.data
-        origin = env.robot.position()
-        reading = world.read_contacts(env.robot, origin)
+        origin = env.hand.position()
+        reading = world.read_contacts(origin)
         wrench, hand_object = np.zeros(6), 0.0
         force = np.zeros(6)
         for i in range(d.ncon):

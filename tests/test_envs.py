@@ -238,7 +238,7 @@ def test_reset_options_swap_the_scoop():
 @pytest.mark.parametrize("engine", ENGINES)
 def test_rgb_array_render(engine):
     from scoop_gym.objects import get_object
-    from scoop_gym.objects.builder import object_rgba
+    from scoop_gym.objects.body import object_rgba
 
     env = _make(GRASP_ID, render_mode="rgb_array", object="cracker_box", engine=engine)
     try:

@@ -119,7 +119,7 @@ def test_exp3_optimizes_a_pose_and_resumes(tmp_path, monkeypatch):
     # Resuming runs nothing: the poses and the test trial are read back.
     monkeypatch.setattr("scoop_gym.agents.experiments.no_scoop.run_specs",
                         lambda *a, **k: pytest.fail("the pose search ran again"))
-    monkeypatch.setattr("scoop_gym.trials.run_one", lambda spec: pytest.fail("a logged trial ran again"))
+    monkeypatch.setattr("scoop_gym.trials.run.run_one", lambda spec: pytest.fail("a logged trial ran again"))
     assert ex.exp3(None, train, test, tmp_path / "novel", out, search=search) == r
     assert "No-scoop hand poses" in ex.versus_report(r)
 

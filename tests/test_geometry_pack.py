@@ -7,8 +7,10 @@ within a stated tolerance and reports the drift as a warning, while the objects 
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,8 +19,19 @@ import trimesh
 from scoop_gym import provenance
 from scoop_gym.objects import builtin_objects, geometry
 from scoop_gym.objects.decomposition import convex_parts_file, mesh_key
-from scoop_gym.objects.packed import INDEX_FILE, PACK_DIR, build, packed_mesh, read_exact_obj
+from scoop_gym.objects.packed import INDEX_FILE, PACK_DIR, packed_mesh, read_exact_obj
 
+
+def _pack_writer():
+    """``scripts/build_geometry_pack.py``, the pack's only writer (the package only reads the pack)."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / "build_geometry_pack.py"
+    spec = importlib.util.spec_from_file_location("build_geometry_pack", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+build = _pack_writer().build
 VOLUME_RTOL = 0.03  # parts' summed volume, relative
 BOUNDS_ATOL = 1e-3  # m, every corner of the bounding box
 
@@ -94,7 +107,7 @@ def test_built_in_objects_load_the_shipped_solids_and_parts(tmp_path):
     vertices, faces = read_exact_obj(PACK_DIR / shipped["mesh"])
     assert np.array_equal(solid.vertices, vertices) and np.array_equal(solid.faces, faces)
     # The decomposition comes from the package, with nothing computed into the (empty) cache.
-    parts = convex_parts_file(None, solid, tmp_path)
+    parts = convex_parts_file(solid, None, tmp_path)
     assert parts == PACK_DIR / shipped["parts"] and parts.name == f"{mesh_key(solid)}.obj"
     assert not any(tmp_path.iterdir())
 

@@ -12,27 +12,26 @@ import pybullet
 import pytest
 
 from scoop_gym.hands import get_hand
-from scoop_gym.hands.robot import Robot
-from scoop_gym.sim.bullet import Sim
+from scoop_gym.sim.bullet import BulletHand, BulletWorld
 
 TOP_GRASP = pybullet.getQuaternionFromEuler([math.pi, 0.0, 0.0])  # z_H pointing down
 
 
-def _robot(hand: str) -> tuple[Sim, Robot]:
-    sim = Sim()
-    return sim, Robot(sim, get_hand(hand), None, [0.0, 0.0, 0.5], TOP_GRASP)
+def _robot(hand: str) -> tuple[BulletWorld, BulletHand]:
+    sim = BulletWorld()
+    return sim, BulletHand(sim, get_hand(hand), None, [0.0, 0.0, 0.5], TOP_GRASP)
 
 
-def _angles(robot: Robot) -> np.ndarray:
-    return np.array([s[0] for s in robot.sim.client.getJointStates(robot.id, robot.body.finger_joints)])
+def _angles(robot: BulletHand) -> np.ndarray:
+    return np.array([s[0] for s in robot.world.client.getJointStates(robot.id, robot.body.finger_joints)])
 
 
-def _step(robot: Robot, seconds: float, before_step=None) -> None:
-    for _ in range(round(seconds / robot.sim.settings.time_step)):
+def _step(robot: BulletHand, seconds: float, before_step=None) -> None:
+    for _ in range(round(seconds / robot.world.settings.time_step)):
         robot.drive_step()
         if before_step is not None:
             before_step()
-        robot.sim.client.stepSimulation()
+        robot.world.client.stepSimulation()
 
 
 @pytest.mark.parametrize("hand", ["ssg", "softhand"])
@@ -60,12 +59,12 @@ def test_an_open_ssg_finger_yields_to_gravity_like_its_springs():
     The joints' damping is one-sided (physics version 4, docs/modelling.md): the finger still rings about
     its mean, about ±0.014 rad, where version 3's drive rang ±0.022 rad at 9 Hz; the test averages two seconds.
     """
-    sim = Sim()
+    sim = BulletWorld()
     pb = sim.client
     try:
         sideways = pybullet.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])  # z_H, along the fingers, horizontal
         pb.setGravity(0.0, 0.0, 0.0)
-        robot = Robot(sim, get_hand("ssg"), None, [0.0, 0.0, 0.5], sideways)
+        robot = BulletHand(sim, get_hand("ssg"), None, [0.0, 0.0, 0.5], sideways)
         _step(robot, 0.5)
         np.testing.assert_allclose(_angles(robot), 0.0, atol=1e-6)  # no load, no deflection
         pb.setGravity(0.0, 0.0, -9.81)

@@ -25,11 +25,10 @@ from scoop_gym.objects import (
     load_object_set,
     object_mesh,
     resolve_objects,
-    resting_pose,
     save_object_set,
-    spawn_object,
-    world_hull_points,
 )
+from scoop_gym.sim.bullet import bodies
+from scoop_gym.sim.bullet.bodies import resting_pose, spawn_object, world_hull_points
 
 BUILTIN = builtin_objects()
 TRAINING = load_object_set(builtin_sets()["training"])
@@ -358,7 +357,7 @@ def test_bowl_is_hollow(pb, vhacd_cache):
     assert z < 0.5 * bowl.height, "the marble should fall into the bowl, not rest on a lid"
 
 
-def test_vhacd_cache_hit_and_invalidation(tmp_path):
+def test_vhacd_cache_hit_and_invalidation(tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     spec = ObjectSpec("tumbler", 0.1, "mug", {"radius": 0.03, "height": 0.06, "handle": False})
     first = BulletClient(pybullet.DIRECT)
@@ -370,20 +369,14 @@ def test_vhacd_cache_hit_and_invalidation(tmp_path):
     files = decompositions()
     assert len(files) == 1 and not list(cache.glob(".vhacd-*"))
     stamp = files[0].stat().st_mtime_ns
-    second = BulletClient(pybullet.DIRECT)
     calls = []
-    real_vhacd = pybullet.vhacd
-
-    class Counting:  # a client whose vhacd is counted: a cache hit must not call it
-        def __getattr__(self, name):
-            if name == "vhacd":
-                return lambda *a, **k: calls.append(a) or real_vhacd(*a, **k)
-            return getattr(second, name)
-
-    spawn_object(Counting(), spec, cache_dir=cache)
+    real_vhacd = bodies.vhacd
+    monkeypatch.setattr(bodies, "vhacd", lambda *a, **k: calls.append(a) or real_vhacd(*a, **k))
+    second = BulletClient(pybullet.DIRECT)
+    spawn_object(second, spec, cache_dir=cache)  # a cache hit must not call V-HACD
     assert calls == [] and files[0].stat().st_mtime_ns == stamp
     taller = ObjectSpec("tumbler", 0.1, "mug", {"radius": 0.03, "height": 0.07, "handle": False})
-    spawn_object(Counting(), taller, cache_dir=cache)  # a changed mesh gets its own decomposition
+    spawn_object(second, taller, cache_dir=cache)  # a changed mesh gets its own decomposition
     second.disconnect()
     assert len(calls) == 1 and len(decompositions()) == 2
 

@@ -9,11 +9,10 @@ import pybullet
 import pytest
 from scipy.spatial import ConvexHull
 
-from scoop_gym.objects import ObjectSpec, get_object, world_hull_points
+from scoop_gym.objects import ObjectSpec, get_object
 from scoop_gym.perception import (
     DepthCamera,
     Intrinsics,
-    capture,
     depth_to_points,
     fit_plane,
     observe_voxels,
@@ -25,8 +24,10 @@ from scoop_gym.perception import (
     voxelize,
 )
 from scoop_gym.perception.voxels import SceneGrid
-from scoop_gym.scene.scene import Randomization, build_scene
-from scoop_gym.sim.bullet import Sim
+from scoop_gym.scene.scene import Randomization, draw_layout
+from scoop_gym.sim.bullet import BulletWorld
+from scoop_gym.sim.bullet.bodies import world_hull_points
+from scoop_gym.sim.bullet.camera import capture
 
 OBJECTS = ("large_box", "drink_can")  # a box and a standing cylinder of the training set
 WALL_ANGLES = (0.4, 2.2)  # rad: two quadrants, neither axis-aligned
@@ -34,16 +35,23 @@ WALL_ANGLES = (0.4, 2.2)  # rad: two quadrants, neither axis-aligned
 
 @pytest.fixture(scope="module")
 def sim():
-    world = Sim()
+    world = BulletWorld()
     yield world
     world.close()
 
 
-def build(sim: Sim, obj, wall_angle: float):
+def build(sim: BulletWorld, obj, wall_angle: float):
     sim.reset_world()
     spec = get_object(obj) if isinstance(obj, str) else obj
-    layout = build_scene(sim, spec, wall_angle, None, np.random.default_rng(0), Randomization.none())
+    layout = draw_layout(spec, wall_angle, None, np.random.default_rng(0), Randomization.none())
+    sim.add_scene(spec, layout)
     return spec, layout
+
+
+def observe(world, layout, rng, camera=None):
+    """What the env does at a voxel reset: place the camera, capture, observe."""
+    eye, target = place_camera(layout)
+    return observe_voxels(world.capture_depth(camera or DepthCamera(), eye, target), eye, rng)
 
 
 def angle_deg(a: np.ndarray, b: np.ndarray) -> float:
@@ -137,7 +145,7 @@ def test_ransac_recovers_a_plane_among_outliers_and_respects_the_constraint():
 @pytest.mark.parametrize("wall_angle", WALL_ANGLES)
 def test_segmentation_finds_planes_and_agrees_with_the_simulator_mask(sim, obj, wall_angle):
     spec, layout = build(sim, obj, wall_angle)
-    obs = observe_voxels(sim, layout, np.random.default_rng(0))
+    obs = observe(sim, layout, np.random.default_rng(0))
     assert angle_deg(obs.table_normal, [0.0, 0.0, 1.0]) < 2.0
     assert angle_deg(obs.wall_normal, layout.wall_rotation[:, 0]) < 2.0  # into the wall, as x_W
 
@@ -158,7 +166,7 @@ def test_segmentation_finds_planes_and_agrees_with_the_simulator_mask(sim, obj, 
     points = depth_to_points(obs.frame.depth, obs.frame.intrinsics, obs.frame.camera_pose)
     blind = segment_scene(points, np.random.default_rng(0))
     assert np.allclose(blind.wall_normal, obs.wall_normal) and np.array_equal(blind.object_mask, seg.object_mask)
-    assert set(obs.timings) == {"render", "cloud", "segment", "voxelize"}
+    assert set(obs.timings) == {"cloud", "segment", "voxelize"}
     assert all(t >= 0.0 for t in obs.timings.values())
 
 
@@ -170,7 +178,7 @@ def test_a_body_hovering_above_the_object_is_not_taken_for_it(sim):
     above = layout.from_wall([-0.07, 0.12, 0.19])
     hover = pb.createMultiBody(0.0, pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.05, 0.06, 0.04]),
                                basePosition=above.tolist())
-    obs = observe_voxels(sim, layout, np.random.default_rng(0))
+    obs = observe(sim, layout, np.random.default_rng(0))
     labels = obs.frame.segmentation[valid_pixels(obs.frame.depth)]
     assert (labels == hover).sum() > 1.5 * (labels == sim.body("object")).sum()  # in view, and bigger
     chosen = labels[obs.segmentation.object_mask]
@@ -182,7 +190,7 @@ def test_a_body_hovering_above_the_object_is_not_taken_for_it(sim):
 @pytest.mark.parametrize("wall_angle", WALL_ANGLES)
 def test_grid_holds_object_at_centre_and_wall_on_plus_x(sim, obj, wall_angle):
     spec, layout = build(sim, obj, wall_angle)
-    obs = observe_voxels(sim, layout, np.random.default_rng(0))
+    obs = observe(sim, layout, np.random.default_rng(0))
     grid = obs.grid
     assert grid.shape == (32, 32, 32) and grid.dtype == np.uint8
     assert set(np.unique(grid).tolist()) == {0, 1}
@@ -206,7 +214,7 @@ def test_same_seed_gives_the_same_grid(sim):
     grids = []
     for _ in range(2):
         _, layout = build(sim, "drink_can", 0.4)
-        grids.append(observe_voxels(sim, layout, np.random.default_rng(7)).grid)
+        grids.append(observe(sim, layout, np.random.default_rng(7)).grid)
     assert np.array_equal(*grids)
 
 
@@ -224,7 +232,7 @@ def test_turning_the_scene_turns_the_grid_frame_with_it(sim, obj):
     observations = []
     for wall_angle in (0.4, 0.4 + 1.8):
         _, layout = build(sim, obj, wall_angle)
-        observations.append(observe_voxels(sim, layout, np.random.default_rng(0)))
+        observations.append(observe(sim, layout, np.random.default_rng(0)))
     a, b = observations
     assert iou(a.grid, b.grid) >= 0.9
     # Control: the same clouds in a world-aligned frame at the same centres are not alike.
@@ -237,7 +245,7 @@ def test_a_bigger_object_occupies_more_voxels(sim):
     counts = {}
     for name, size in (("small_box", (0.05, 0.08, 0.04)), ("big_box", (0.10, 0.16, 0.08))):
         _, layout = build(sim, ObjectSpec(name, 0.2, "box", {"size": size}), 0.4)
-        obs = observe_voxels(sim, layout, np.random.default_rng(0))
+        obs = observe(sim, layout, np.random.default_rng(0))
         counts[name] = int(voxelize(obs.object_points, obs.grid_origin, obs.grid_rotation).sum())
     assert counts["big_box"] > 2 * counts["small_box"] > 0  # twice the size: ≈ 4× the visible surface
 

@@ -140,8 +140,8 @@ def test_scoop_plate_is_rebuilt_per_design_without_stale_geometry():
     lengths = []
     for scoop in ("1A", "1B", "OS"):
         env.reset(seed=0, options={"scoop": scoop})
-        link = env.robot.body.scoop_link
-        aabb_lo, aabb_hi = env.world.client.getAABB(env.robot.id, link)
+        link = env.hand.body.scoop_link
+        aabb_lo, aabb_hi = env.world.client.getAABB(env.hand.id, link)
         # The plate hangs along z_H (down): its vertical extent is its length (plus lean).
         lengths.append(aabb_hi[2] - aabb_lo[2])
     env.close()

@@ -26,7 +26,7 @@ def test_wall_clearance_matches_the_env_start_pose(hand):
             env.reset(seed=0, options={"hand_yaw": yaw})
             layout = env.layout
             center = layout.to_wall(layout.object_position)
-            hand_w = layout.to_wall(env.robot.pose()[0])
+            hand_w = layout.to_wall(env.hand.pose()[0])
             pose = HandPose(hand_w[0] - center[0], hand_w[1] - center[1], hand_w[2] - layout.object_height, yaw)
             assert wall_clearance(env.hand_spec, pose, center, layout.object_height) == \
                 pytest.approx(START_WALL_DISTANCE, abs=1e-4)  # the wrist settles by micrometres

@@ -8,18 +8,18 @@ import numpy as np
 import pybullet
 import pytest
 
-from scoop_gym.sim.bullet import Sim
+from scoop_gym.sim.bullet import BulletWorld
 from scoop_gym.sim.settings import PHYSICS_V1, SolverSettings
 
 
-def _ball(sim: Sim, name: str, z: float) -> int:
+def _ball(sim: BulletWorld, name: str, z: float) -> int:
     pb = sim.client
     body = pb.createMultiBody(0.1, pb.createCollisionShape(pybullet.GEOM_SPHERE, radius=0.02), -1, [0, 0, z])
     return sim.add(name, body)
 
 
 def test_bodies_are_named_and_unique():
-    sim = Sim()
+    sim = BulletWorld()
     _ball(sim, "ball", 1.0)
     with pytest.raises(ValueError, match="already exists"):
         sim.add("ball", 0)
@@ -30,7 +30,7 @@ def test_bodies_are_named_and_unique():
 
 
 def test_two_worlds_do_not_share_state():
-    a, b = Sim(), Sim()
+    a, b = BulletWorld(), BulletWorld()
     _ball(a, "ball", 1.0)
     assert b.client.getNumBodies() == 0 and a.client.getNumBodies() == 1
     a.close()
@@ -38,7 +38,7 @@ def test_two_worlds_do_not_share_state():
 
 
 def test_restore_state_brings_back_the_snapshot():
-    sim = Sim()
+    sim = BulletWorld()
     _ball(sim, "ball", 1.0)
     state = sim.save_state()
     sim.step(60)
@@ -52,7 +52,7 @@ def test_restore_state_brings_back_the_snapshot():
 
 
 def test_reset_world_is_a_full_reset_and_keeps_settings():
-    sim = Sim(settings=SolverSettings(time_step=1 / 480, solver_iterations=7, substeps=12))
+    sim = BulletWorld(settings=SolverSettings(time_step=1 / 480, solver_iterations=7, substeps=12))
     _ball(sim, "ball", 1.0)
     sim.reset_world()
     assert sim.bodies == {} and sim.client.getNumBodies() == 0
@@ -97,7 +97,7 @@ def test_the_friction_model_reaches_the_engine():
 
 
 def test_close_twice_is_safe_and_use_after_close_raises():
-    sim = Sim()
+    sim = BulletWorld()
     sim.close()
     sim.close()
     with pytest.raises(RuntimeError, match="closed"):

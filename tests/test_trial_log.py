@@ -7,7 +7,8 @@ import json
 
 import pytest
 
-import scoop_gym.trials as trials
+import scoop_gym.trials.log as trial_log
+import scoop_gym.trials.run as trials
 from scoop_gym.trials import TrialOutcome, read_log, run_trials
 
 
@@ -55,7 +56,7 @@ def test_a_field_added_with_a_default_keeps_older_logs_readable(tmp_path, monkey
     # TrialOutcome grows a field: rows written before it get the default instead of being dropped and rerun.
     grown = dataclasses.make_dataclass("TrialOutcome", [("grip_force", float, dataclasses.field(default=0.0))],
                                        bases=(TrialOutcome,), frozen=True)
-    monkeypatch.setattr(trials, "TrialOutcome", grown)
+    monkeypatch.setattr(trial_log, "TrialOutcome", grown)
     log = tmp_path / "t.jsonl"
     _write(log, {"key": "a", "outcome": _outcome()})
     assert read_log(log)["a"].grip_force == 0.0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-import scoop_gym.trials as trials
+import scoop_gym.trials.run as trials
 from scoop_gym.trials import read_log, run_trials
 
 ARGS = {"hand": "ssg", "scoops": "OS,none", "objects": "drink_can", "trials": 2, "seed": 3, "wall_angles": 0.4}

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from scoop_gym.trials import wilson_interval
+from scoop_gym.stats import wilson_interval
 
 # Newcombe, "Two-sided confidence intervals for the single proportion: comparison of seven methods", Statistics in
 # Medicine 17 (1998) 857-872, Table I, method 3 (Wilson's score interval without continuity correction), 95 %,

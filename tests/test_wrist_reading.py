@@ -33,7 +33,7 @@ def pressing_env(request):
 
 
 def test_reading_equals_the_vectorized_sum_of_contact_wrenches(pressing_env):
-    robot = pressing_env.robot
+    robot = pressing_env.hand
     contacts = robot.contacts()
     assert len(contacts) >= 2, "the hand should be pressing on something"
     origin = robot.position()
@@ -49,7 +49,7 @@ def test_pressing_down_reads_an_upward_force_in_the_observation(pressing_env):
     s = Signals.from_array(obs)
     # What pushes back from below is (at least) the wrist's downward drive: N, {W}, z up.
     assert s.force[2] > 1.0
-    wrench = env.robot.wrench(env.robot.contacts(), env.robot.position())
+    wrench = env.hand.wrench(env.hand.contacts(), env.hand.position())
     R = env.layout.wall_rotation
     np.testing.assert_array_equal(s.force, (R.T @ wrench[:3]).astype(np.float32))
     np.testing.assert_array_equal(s.torque, (R.T @ wrench[3:]).astype(np.float32))
@@ -58,8 +58,8 @@ def test_pressing_down_reads_an_upward_force_in_the_observation(pressing_env):
 def test_no_contact_reads_zero():
     env = ScoopGraspEnv(hand="ssg", scoop="OS", object="tea_box", wall_angle=0.0, randomize=False)
     obs, _ = env.reset(seed=0)  # the hand hangs 1.5 cm above the object, 2 cm from the wall
-    assert env.robot.contacts() == ()
-    assert env.robot.wrench().tolist() == [0.0] * 6
+    assert env.hand.contacts() == ()
+    assert env.hand.wrench().tolist() == [0.0] * 6
     s = Signals.from_array(obs)
     assert s.force.tolist() == [0.0] * 3 and s.torque.tolist() == [0.0] * 3
     env.close()
@@ -70,7 +70,7 @@ def test_every_observation_field_is_where_the_layout_says(pressing_env):
     env = pressing_env
     obs, *_ = env.step(encode_action([0.0, 0.0, -0.05], 0.0))
     s = Signals.from_array(obs)
-    robot, layout = env.robot, env.layout
+    robot, layout = env.hand, env.layout
     R = layout.wall_rotation
 
     def f32(x):

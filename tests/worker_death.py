@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import scoop_gym.trials as trials
+import scoop_gym.trials.run as trial_run
 from scoop_gym.objects import resolve_objects
 
 
@@ -51,7 +52,7 @@ def was_killed(marker: Path) -> bool:
 
 
 def check_trials_logged_once_despite_a_dead_worker(tmp_path: Path, monkeypatch, patch: str, backend: str) -> None:
-    """Four trials through ``run_logged`` on 2 workers while ``scoop_gym.trials.<patch>`` kills its first caller:
+    """Four trials through ``run_logged`` on 2 workers while ``scoop_gym.trials.run.<patch>`` kills its first caller:
     the outcomes are those of a serial run, every trial is logged exactly once, and a rerun resumes with nothing to
     do. ``patch`` is what the backend's workers call through this process's module: ``run_one`` for Ray (sent by
     value), ``_env_for`` for the forked pool (which sends ``run_one`` by reference)."""
@@ -59,7 +60,7 @@ def check_trials_logged_once_despite_a_dead_worker(tmp_path: Path, monkeypatch, 
              for obj in resolve_objects("tea_box,drink_can") for k in range(2)]
     expected = trials.run_specs(specs, workers=1)
     marker = tmp_path / "killed"
-    monkeypatch.setattr(trials, patch, DieOnce(getattr(trials, patch), marker))
+    monkeypatch.setattr(trial_run, patch, DieOnce(getattr(trial_run, patch), marker))
     log = tmp_path / "trials.jsonl"
     outcomes = trials.run_logged(specs, log, workers=2, backend=backend)
     assert was_killed(marker)  # one worker died, its trials ran again

@@ -29,7 +29,7 @@ import numpy as np
 from scoop_gym.atomic import atomic_write_bytes, atomic_write_json, atomic_write_text
 from scoop_gym.objects import get_object
 from scoop_gym.provenance import LEGACY_STAMP, result_stamp
-from scoop_gym.trials import wilson_interval
+from scoop_gym.stats import wilson_interval
 
 from ..design.runner import SEED_SCHEME
 from ..selector.data import ENTRIES_FILE, Dataset, read_entries

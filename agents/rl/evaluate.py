@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from scoop_gym.atomic import atomic_write_json
-from scoop_gym.trials import wilson_interval
+from scoop_gym.stats import wilson_interval
 
 from .config import algo_class, check_hyperparams
 from .envs import env_kwargs_for, make_vec_env

@@ -25,7 +25,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from scoop_gym.objects import ObjectSpec, get_object
-from scoop_gym.trials import wilson_interval
+from scoop_gym.stats import wilson_interval
 
 from .data import Dataset
 

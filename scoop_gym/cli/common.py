@@ -64,3 +64,36 @@ def solver_from_args(args: argparse.Namespace):
     from scoop_gym.sim.settings import SolverSettings
 
     return SolverSettings.from_rate(args.hz, args.iterations, args.cone_friction)
+
+
+def parse_wall_angles(text: str | None) -> list[float] | None:
+    """Wall angles from text, as ``scoop-gym evaluate --wall-angles`` takes them (``run_trials``'s ``wall_angles``).
+
+    Args:
+        text: ``None`` (angles drawn per trial); an integer ``K`` (``K`` evenly spaced angles
+            ``2πk/K``, k = 0..K-1, in [0, 2π)); or a comma list of angles in rad (``"0,0.8,1.6"``;
+            one number with a decimal point, ``"0.8"``, is a single angle).
+
+    Raises:
+        ValueError: Not a positive integer or a list of finite numbers.
+    """
+    if text is None:
+        return None
+    tokens = [t.strip() for t in str(text).split(",") if t.strip()]
+    if not tokens:
+        raise ValueError(f"wall angles: expected an integer count or a comma list of radians, got {text!r}")
+    if len(tokens) == 1 and tokens[0].lstrip("+").isdigit():
+        k = int(tokens[0])
+        if k < 1:
+            raise ValueError(f"wall angles: the number of angles must be >= 1, got {k}")
+        return [2.0 * math.pi * i / k for i in range(k)]
+    angles = []
+    for tok in tokens:
+        try:
+            a = float(tok)
+        except ValueError:
+            raise ValueError(f"wall angles: {tok!r} is not a number (radians)") from None
+        if not math.isfinite(a):
+            raise ValueError(f"wall angles: angles must be finite, got {tok!r}")
+        angles.append(a)
+    return angles

@@ -46,9 +46,11 @@ def add_commands(sub) -> None:
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from scoop_gym.atomic import atomic_write_json
+    from scoop_gym.cli.common import parse_wall_angles
     from scoop_gym.design import CATALOGS, NO_SCOOP_NAME, check_hand
     from scoop_gym.sim.settings import SolverSettings
-    from scoop_gym.trials import format_table, parse_wall_angles, run_trials, summarize
+    from scoop_gym.stats import format_table, summarize
+    from scoop_gym.trials import run_trials
 
     hand = check_hand(args.hand)
     check_positive("--trials", args.trials)

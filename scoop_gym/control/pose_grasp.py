@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from scoop_gym.control.action import encode_action
+from scoop_gym.control.controller import PhaseController
 from scoop_gym.control.phases import Phase
 from scoop_gym.control.scripted import LIFT_ACCELERATION, lift_and_carry
 from scoop_gym.control.signals import Signals
@@ -146,8 +147,10 @@ class PoseGraspGains:
     descend_timeout: float = 1.5  # s
 
 
-class PoseGraspController:
+class PoseGraspController(PhaseController):
     """Move over ``target_w``, lower to it, close, lift and carry away from the wall.
+
+    Its phases: APPROACH moves over the target, SLIDE lowers onto it, CLOSE and LIFT as in the scoop grasp.
 
     Args:
         control_dt: control period, s.
@@ -156,30 +159,13 @@ class PoseGraspController:
     """
 
     def __init__(self, control_dt: float, target_w, gains: PoseGraspGains | None = None):
-        self.dt = control_dt
         self.target = np.asarray(target_w, dtype=float)
         self.gains = gains or PoseGraspGains()
-        self.reset()
+        super().__init__(control_dt)
 
-    def reset(self) -> None:
-        self.phase = Phase.APPROACH  # moving over the target
-        self.phase_start = 0.0
-        self.lift_start: np.ndarray | None = None
-        self.lift_start_time = 0.0
-
-    def __call__(self, obs) -> np.ndarray:
-        if isinstance(obs, dict):
-            obs = obs["state"]
-        s = obs if isinstance(obs, Signals) else Signals.from_array(obs)
-        if s.time <= 1e-9:
-            self.reset()
-        handler = {Phase.APPROACH: self._move, Phase.SLIDE: self._descend, Phase.CLOSE: self._close,
-                   Phase.LIFT: self._lift}[self.phase]
-        return handler(s)
-
-    def _enter(self, phase: Phase, s: Signals) -> None:
-        self.phase = phase
-        self.phase_start = s.time
+    def _phase_handlers(self):
+        return {Phase.APPROACH: self._move, Phase.SLIDE: self._descend, Phase.CLOSE: self._close,
+                Phase.LIFT: self._lift}
 
     def _toward(self, error: np.ndarray, speed: float) -> np.ndarray:
         """Velocity along ``error`` at ``speed``, slowing down over the last centimetre."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scoop_gym.control.action import encode_action
+from scoop_gym.control.controller import PhaseController
 from scoop_gym.control.phases import Phase
 from scoop_gym.control.signals import Signals
 
@@ -63,7 +64,7 @@ class ControllerGains:
     slide_timeout: float = 1.5
 
 
-class ScoopGraspController:
+class ScoopGraspController(PhaseController):
     """Scripted hybrid force–velocity policy; call it on each observation.
 
     Args:
@@ -72,29 +73,17 @@ class ScoopGraspController:
     """
 
     def __init__(self, control_dt: float, gains: ControllerGains | None = None):
-        self.dt = control_dt
         self.gains = gains or ControllerGains()
-        self.reset()
+        super().__init__(control_dt)
+
+    def _phase_handlers(self):
+        return {Phase.APPROACH: self._approach, Phase.SLIDE: self._slide, Phase.CLOSE: self._close,
+                Phase.LIFT: self._lift}
 
     def reset(self) -> None:
         """Forget the previous episode."""
-        self.phase = Phase.APPROACH
-        self.phase_start = 0.0
-        self.integral = 0.0
-        self.lift_start: np.ndarray | None = None
-        self.lift_start_time = 0.0
-
-    def __call__(self, obs) -> np.ndarray:
-        """Action for a state observation, a ``{"state": ..., ...}`` dict (``obs_mode="voxel"``), or a
-        :class:`Signals`."""
-        if isinstance(obs, dict):
-            obs = obs["state"]
-        s = obs if isinstance(obs, Signals) else Signals.from_array(obs)
-        if s.time <= 1e-9:
-            self.reset()
-        handler = {Phase.APPROACH: self._approach, Phase.SLIDE: self._slide, Phase.CLOSE: self._close,
-                   Phase.LIFT: self._lift}[self.phase]
-        return handler(s)
+        super().reset()
+        self.integral = 0.0  # the normal-force loop's integral, N·s
 
     # Wall contact pushes the hand along -x_W: the normal force is -F_x.
     @staticmethod
@@ -102,8 +91,7 @@ class ScoopGraspController:
         return -float(s.force[0])
 
     def _enter(self, phase: Phase, s: Signals) -> None:
-        self.phase = phase
-        self.phase_start = s.time
+        super()._enter(phase, s)
         self.integral = 0.0
 
     def _elapsed(self, s: Signals) -> float:

@@ -17,8 +17,8 @@ from scoop_gym.design import ORIGINAL_SCOOP, ScoopDesign, resolve_scoop
 from scoop_gym.envs import MAX_EPISODE_STEPS
 from scoop_gym.hands import get_hand
 from scoop_gym.objects import ObjectSpec, resolve_objects
-from scoop_gym.perception import GRID_SIZE, observe_voxels
-from scoop_gym.scene.scene import Randomization, SceneLayout, build_scene
+from scoop_gym.perception import GRID_SIZE, DepthCamera, observe_voxels, place_camera
+from scoop_gym.scene.scene import Randomization, SceneLayout, draw_layout
 from scoop_gym.scene.task import Evaluation, ScoopTask, SuccessCriteria
 from scoop_gym.sim import DEFAULT_ENGINE, make_world
 from scoop_gym.sim.settings import SolverSettings
@@ -180,8 +180,9 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             grid = gym.spaces.Box(0.0, 1.0, VOXEL_SHAPE, np.float32)
             self.observation_space = gym.spaces.Dict({"state": state_space, "voxels": grid})
         self._voxels: np.ndarray | None = None
+        self.camera = DepthCamera()  # the room-side depth camera of obs_mode="voxel"
         self.last_view = None  # the VoxelObservation of the last reset (obs_mode="voxel")
-        self.robot: Hand | None = None
+        self.hand: Hand | None = None
         self.layout: SceneLayout | None = None
         self.object: ObjectSpec | None = None
         self._steps = 0
@@ -244,17 +245,19 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         wall_angle = float(rng.uniform(0.0, 2 * math.pi)) if self.wall_angle is None else self.wall_angle
 
         self.world.reset_world()
-        self.layout = build_scene(self.world, self.object, wall_angle, self.gap, rng, self.randomization,
-                                  self.object_yaw)
+        self.layout = draw_layout(self.object, wall_angle, self.gap, rng, self.randomization, self.object_yaw)
+        self.world.add_scene(self.object, self.layout)
         if self.obs_mode == "voxel":
             # Look before the hand is in view. The scene's draws are done: this draw changes nothing physical.
-            seen = observe_voxels(self.world, self.layout, np.random.default_rng(int(rng.integers(2**63))))
+            eye, target = place_camera(self.layout)
+            frame = self.world.capture_depth(self.camera, eye, target)
+            seen = observe_voxels(frame, eye, np.random.default_rng(int(rng.integers(2**63))))
             self.last_view = seen  # points, planes and grid frame, e.g. to augment the grid
             self._voxels = seen.grid.astype(np.float32)[None]
-        self.robot = self._place_hand(self.layout)
+        self.hand = self._place_hand(self.layout)
         self._step_simulation = self.world.physics_step
         # Let the object settle and the hand hang still, on its springs.
-        self.robot.hold(int(round(SETTLE_TIME / self.world.settings.time_step)), self._step_simulation)
+        self.hand.hold(int(round(SETTLE_TIME / self.world.settings.time_step)), self._step_simulation)
         self._read_state()
         self.task.reset(self.layout.to_wall(np.asarray(self._object_pose[0])), self._object_up())
         self._steps = 0
@@ -262,7 +265,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         return self._observation(self._state_vector(Phase.APPROACH)), self._info(None, {})
 
     def step(self, action):
-        if self.robot is None:
+        if self.hand is None:
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=float)
         if action.shape != (ACTION_SIZE,):
@@ -270,17 +273,17 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         if not all(map(math.isfinite, action.tolist())):
             raise ValueError(f"action must be finite, got {action.tolist()}")
         velocity_w, sigma = decode_action(action)
-        robot, layout = self.robot, self.layout
+        hand, layout = self.hand, self.layout
         # Integrate the wrist target in {W}; keep it within WRIST_LEAD of the hand (anti-windup).
         hand_w = self._hand_w  # read after the last physics step
-        target_w = layout.to_wall(robot.target) + velocity_w * self.control_dt
+        target_w = layout.to_wall(hand.target) + velocity_w * self.control_dt
         lead = target_w - hand_w
         norm = math.sqrt(lead.dot(lead))  # numpy.linalg.norm's own formula for a vector
         if norm > WRIST_LEAD:
             target_w = hand_w + lead * (WRIST_LEAD / norm)
         target_w[2] = max(target_w[2], 0.0)
-        robot.set_closure(sigma)
-        robot.glide_wrist(layout.from_wall(target_w), self.world.settings.substeps, self._step_simulation)
+        hand.set_closure(sigma)
+        hand.glide_wrist(layout.from_wall(target_w), self.world.settings.substeps, self._step_simulation)
         self._steps += 1
 
         evaluation = self._evaluate()
@@ -304,7 +307,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
 
     def close(self):
         self.world.close()
-        self.robot = None
+        self.hand = None
 
     # -- internals ------------------------------------------------------------------------------
     def _observation(self, state: np.ndarray):
@@ -358,14 +361,14 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         ``self._hand_velocity`` ({H} origin, m, and m/s, world; ``self._hand_w`` the position in {W}), and
         ``self._object_pose`` (centre of mass, m, and principal axes' orientation, xyzw, world).
         """
-        robot = self.robot
-        self._hand_position = robot.position()
-        contacts = self.world.read_contacts(robot, self._hand_position)
+        hand = self.hand
+        self._hand_position = hand.position()
+        contacts = self.world.read_contacts(self._hand_position)
         self._contacts = contacts
         self._contact_forces = contacts.forces()
         self._touching_wall = contacts.touching_wall
         self._touching_object = contacts.touching_object
-        self._hand_velocity = robot.velocity()
+        self._hand_velocity = hand.velocity()
         self._hand_w = self.layout.to_wall(self._hand_position)
         self._object_pose = self.world.object_pose()
 
@@ -375,7 +378,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
 
     def _scoop_tip_w(self) -> np.ndarray | None:
         """Centre of the scoop's free edge in {W}, m, or None without a scoop."""
-        tip = self.robot.scoop_tip()
+        tip = self.hand.scoop_tip()
         return None if tip is None else self.layout.to_wall(tip)
 
     def _evaluate(self) -> Evaluation:
@@ -387,7 +390,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         finite = all(map(math.isfinite, com_w.tolist())) and all(map(math.isfinite, hand)) \
             and all(map(math.isfinite, self._contact_forces.values()))
         return self.task.update(
-            hand_z=hand[2], closure_command=self.robot.sigma, touching_wall=self._touching_wall,
+            hand_z=hand[2], closure_command=self.hand.sigma, touching_wall=self._touching_wall,
             object_com_w=com_w, object_up=self._object_up(), hand_touches_object=self._touching_object,
             scoop_tip_w=self._scoop_tip_w, object_height=self.layout.object_height, max_speed=max(speeds),
             finite=finite,
@@ -395,14 +398,14 @@ class ScoopGraspEnv(gym.Env, EzPickle):
 
     def _state_vector(self, phase: Phase) -> np.ndarray:
         """This step's state observation (layout :data:`scoop_gym.control.signals.STATE_LAYOUT`), float32."""
-        robot, layout = self.robot, self.layout
+        hand, layout = self.hand, self.layout
         R = layout.wall_rotation
         wrench = self._contacts.wrench
-        closure, hinge = robot.closure_and_hinge()
+        closure, hinge = hand.closure_and_hinge()
         onehot = [0.0] * len(Phase)
         onehot[int(phase)] = 1.0
         values = [*onehot, *(R.T @ wrench[:3]).tolist(), *(R.T @ wrench[3:]).tolist(), *self._hand_w.tolist(),
-                  *(R.T @ self._hand_velocity).tolist(), robot.sigma, closure, hinge, layout.object_height,
+                  *(R.T @ self._hand_velocity).tolist(), hand.sigma, closure, hinge, layout.object_height,
                   layout.object_depth, 0.0 if self.scoop is None else self.scoop.length, self._steps * self.control_dt]
         # A blow-up ends the episode ("unstable"); its last observation stays finite, also in float32.
         if not (all(map(math.isfinite, values)) and max(map(abs, values)) <= _FLOAT32_MAX):

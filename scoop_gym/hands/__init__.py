@@ -1,6 +1,6 @@
-"""Soft hands: specs and the builder that instantiates them in a PyBullet world."""
+"""Soft hands: the engine-neutral specs of the SSG and the SoftHand (the engines build them: ``sim/``)."""
 
-from scoop_gym.hands.base import FingerSpec, HandBody, HandSpec, JointSpec, build_hand, set_closure
+from scoop_gym.hands.base import FingerSpec, HandSpec, JointSpec
 from scoop_gym.hands.softhand import SOFTHAND
 from scoop_gym.hands.ssg import SSG
 
@@ -15,5 +15,4 @@ def get_hand(name: str) -> HandSpec:
         raise ValueError(f"unknown hand {name!r}; choose one of {sorted(HANDS)}") from None
 
 
-__all__ = ["FingerSpec", "HandBody", "HandSpec", "JointSpec", "HANDS", "SOFTHAND", "SSG", "build_hand",
-           "get_hand", "set_closure"]
+__all__ = ["FingerSpec", "HandSpec", "JointSpec", "HANDS", "SOFTHAND", "SSG", "get_hand"]

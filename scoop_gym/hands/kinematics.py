@@ -1,7 +1,7 @@
 """Finger forward kinematics in the hand frame {H}, in numpy, for the quasi-static design evaluator.
 
-It mirrors :func:`scoop_gym.hands.base.build_hand`: a finger's first joint frame sits at
-``base`` with orientation ``base_rpy`` in {H}; every joint turns its link about ``axis``
+It mirrors the engines' hands (``sim/bullet/hand.py``, ``sim/mujoco/model.py``): a finger's first joint
+frame sits at ``base`` with orientation ``base_rpy`` in {H}; every joint turns its link about ``axis``
 (link frame), and a phalanx of length ``l`` spans its link's z axis from 0 to ``l``, so the
 next joint sits at ``(0, 0, l)``. ``tests/test_design_evaluator.py`` checks it against
 PyBullet's own link poses.
@@ -12,9 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
 
 from scoop_gym.hands.base import FingerSpec, HandSpec
+from scoop_gym.sim.transforms import matrix_from_quaternion, quaternion_from_euler
 
 POINTS_PER_PHALANX = 4  # samples along a phalanx's centre line (its ends and two inside)
 
@@ -52,11 +52,11 @@ class FingerChain:
 
     @staticmethod
     def from_spec(finger: FingerSpec) -> FingerChain:
-        R = np.asarray(pybullet.getMatrixFromQuaternion(pybullet.getQuaternionFromEuler(finger.base_rpy)))
+        R = matrix_from_quaternion(quaternion_from_euler(finger.base_rpy))
         return FingerChain(
             name=finger.name,
             base=np.asarray(finger.base, dtype=float),
-            base_rotation=R.reshape(3, 3),
+            base_rotation=R,
             axes=np.array([j.axis for j in finger.joints], dtype=float),
             lengths=np.array([j.length for j in finger.joints], dtype=float),
             radii=np.array([j.thickness / 2 for j in finger.joints], dtype=float),

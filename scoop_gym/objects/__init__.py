@@ -1,21 +1,15 @@
-"""Objects to grasp: specifications, object sets (built-in and YAML), and PyBullet bodies.
+"""Objects to grasp: specifications, object sets (built-in and YAML), and what their bodies are on either engine.
 
 - :mod:`~scoop_gym.objects.spec`: :class:`ObjectSpec`, one object in its resting frame, validated.
 - :mod:`~scoop_gym.objects.sets`: YAML sets, the built-in ``training`` and ``design`` sets,
   :func:`resolve_objects`.
-- :mod:`~scoop_gym.objects.builder`: :func:`spawn_object` into a ``BulletClient``, :func:`object_mesh`.
+- :mod:`~scoop_gym.objects.body`: a body's inertial frame, friction lengths and colour, :func:`object_mesh`
+  (the engines build the bodies: ``scoop_gym.sim.bullet.bodies``, ``scoop_gym.sim.mujoco.model``).
 - :mod:`~scoop_gym.objects.geometry`: procedural and file meshes; :mod:`~scoop_gym.objects.decomposition`:
   the cached V-HACD decomposition of concave shapes.
 """
 
-from scoop_gym.objects.builder import (
-    ROLLING_FRICTION,
-    SPINNING_FRICTION,
-    object_mesh,
-    resting_pose,
-    spawn_object,
-    world_hull_points,
-)
+from scoop_gym.objects.body import ROLLING_FRICTION, SPINNING_FRICTION, object_mesh
 from scoop_gym.objects.decomposition import CACHE_ENV, VHACD_PARAMS, default_cache_dir
 from scoop_gym.objects.sets import (
     BUILTIN_SET_NAMES,
@@ -54,8 +48,5 @@ __all__ = [
     "load_object_set",
     "object_mesh",
     "resolve_objects",
-    "resting_pose",
     "save_object_set",
-    "spawn_object",
-    "world_hull_points",
 ]

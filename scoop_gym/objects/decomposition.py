@@ -8,13 +8,11 @@ file, then ``os.replace``), so parallel workers can share one cache.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import os
-import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -88,8 +86,8 @@ def visual_mesh_file(mesh: trimesh.Trimesh, cache_dir: str | os.PathLike | None 
 
 
 def convex_parts_file(
-    pb: Any,
     mesh: trimesh.Trimesh,
+    decompose: Callable[..., None] | None,
     cache_dir: str | os.PathLike | None = None,
     params: dict[str, Any] | None = None,
     use_pack: bool = True,
@@ -97,15 +95,17 @@ def convex_parts_file(
     """Return an OBJ of convex parts approximating ``mesh`` (same frame, metres), computing it if not cached.
 
     Args:
-        pb: a ``BulletClient`` (only its ``vhacd`` function is used).
         mesh: closed mesh to decompose.
+        decompose: V-HACD as ``decompose(source_obj, target_obj, log, **params)``
+            (:func:`scoop_gym.sim.bullet.vhacd.vhacd`); only called when the parts are neither shipped nor
+            cached, and may be None where they always are.
         cache_dir: cache folder; :func:`default_cache_dir` if None.
         params: V-HACD settings; :data:`VHACD_PARAMS` if None.
         use_pack: return the shipped parts of a built-in object's solid when there are some
             (:mod:`scoop_gym.objects.packed`); False computes them (what rebuilding the pack does).
 
     Raises:
-        RuntimeError: V-HACD produced no parts.
+        RuntimeError: V-HACD produced no parts, or the parts must be computed and ``decompose`` is None.
     """
     params = dict(params or VHACD_PARAMS)
     key = mesh_key(mesh, params)
@@ -116,6 +116,9 @@ def convex_parts_file(
     target = folder / f"{key}.obj"
     if target.is_file():
         return target
+    if decompose is None:
+        raise RuntimeError("the convex parts of this mesh are neither shipped nor cached, and no V-HACD was "
+                           "given to compute them (scoop_gym.sim.bullet.vhacd.vhacd, with PyBullet installed)")
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=".vhacd-", dir=folder) as tmp:
         stretch = _tie_break(mesh.extents)
@@ -125,8 +128,7 @@ def convex_parts_file(
         stretched.export(
             src, file_type="obj", include_normals=False, include_color=False, include_texture=False
         )
-        with _quiet_stdout():
-            pb.vhacd(src, out, log, **params)
+        decompose(src, out, log, **params)
         raw = Path(out).read_text() if os.path.isfile(out) else ""
         parts = [clip_hull(points, mesh.bounds) for points in read_parts(raw, stretch)]
         parts = [part for part in parts if part is not None]
@@ -192,22 +194,3 @@ def _write_parts(parts: list[trimesh.Trimesh]) -> str:
         lines.extend("f {} {} {}".format(*(f + offset)) for f in part.faces)
         offset += len(part.vertices)
     return "\n".join(lines) + "\n"
-
-
-@contextlib.contextmanager
-def _quiet_stdout() -> Iterator[None]:
-    """Silence C-level stdout (V-HACD prints its progress there), restoring it afterwards."""
-    try:
-        fd = sys.stdout.fileno()
-    except (AttributeError, OSError, ValueError):  # no real stdout (e.g. captured by a notebook)
-        yield
-        return
-    sys.stdout.flush()
-    saved = os.dup(fd)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), fd)
-            yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)

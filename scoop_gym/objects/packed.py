@@ -14,7 +14,7 @@ with every float exact, and are read before anything is computed:
   would cache (``decomposition.mesh_key``: the solid's bytes and the V-HACD settings).
 - ``hull-<mesh key>.obj``: the clipped convex hull of a convex mesh (its vertices are the collision shape).
 
-:func:`build` writes them (``python scripts/build_geometry_pack.py``); ``tests/test_geometry_pack.py`` rebuilds
+``scripts/build_geometry_pack.py`` writes them (this module only reads); ``tests/test_geometry_pack.py`` rebuilds
 them into an empty cache and compares. Objects outside the built-in sets are computed and cached as before.
 """
 
@@ -24,9 +24,7 @@ import hashlib
 import importlib.resources
 import json
 import os
-import shutil
-import tempfile
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -100,54 +98,3 @@ def read_exact_obj(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
         elif line.startswith("f "):
             faces.append([int(i) - 1 for i in line.split()[1:4]])
     return np.asarray(vertices, dtype=float).reshape(-1, 3), np.asarray(faces, dtype=np.int64).reshape(-1, 3)
-
-
-def build(specs: Iterable[Any], folder: str | os.PathLike, pb: Any = None) -> dict[str, dict[str, str]]:
-    """Compute the geometry of every bowl, mug and mesh in ``specs`` from scratch into ``folder``.
-
-    Nothing is read from the shipped pack or the decomposition cache: solids are rebuilt by trimesh and
-    manifold3d, parts by V-HACD in an empty temporary cache. ``folder`` gets one file per solid, part set and
-    hull, and an ``index.json`` naming each object's files.
-
-    Args:
-        specs: ObjectSpecs (others than bowls, mugs and meshes are skipped).
-        folder: output folder (created; existing files of the same names are replaced).
-        pb: a BulletClient for V-HACD; a DIRECT client is made if None.
-
-    Returns:
-        The index: ``{object name: {"mesh": file, "parts" or "hull": file}}``.
-    """
-    from scoop_gym.objects import decomposition, geometry
-
-    out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    own_client = pb is None
-    if own_client:
-        import pybullet
-        from pybullet_utils.bullet_client import BulletClient
-
-        pb = BulletClient(connection_mode=pybullet.DIRECT)
-    index: dict[str, dict[str, str]] = {}
-    try:
-        with tempfile.TemporaryDirectory(prefix="scoop_gym-pack-") as cache:
-            for spec in specs:
-                if spec.shape not in PACKED_SHAPES:
-                    continue
-                solid = geometry.build_mesh(spec.shape, spec.params)
-                entry = {"mesh": f"mesh-{source_key(spec.shape, spec.params)}.obj"}
-                (out / entry["mesh"]).write_text(write_exact_obj(solid.vertices, solid.faces))
-                key = decomposition.mesh_key(solid)
-                if spec.is_concave:
-                    parts = decomposition.convex_parts_file(pb, solid, cache, use_pack=False)
-                    entry["parts"] = parts.name
-                    shutil.copyfile(parts, out / parts.name)
-                else:
-                    hull = decomposition.clip_hull(geometry.hull_points(solid), solid.bounds)
-                    entry["hull"] = f"hull-{key}.obj"
-                    (out / entry["hull"]).write_text(write_exact_obj(hull.vertices))
-                index[spec.name] = entry
-    finally:
-        if own_client:
-            pb.disconnect()
-    (out / INDEX_FILE).write_text(json.dumps(dict(sorted(index.items())), indent=1) + "\n")
-    return index

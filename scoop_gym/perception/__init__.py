@@ -2,12 +2,14 @@
 
 One job per module:
 
-- :mod:`~scoop_gym.perception.camera`: :class:`DepthCamera`, :func:`place_camera`, :func:`capture`.
+- :mod:`~scoop_gym.perception.camera`: :class:`DepthCamera`, :func:`place_camera`, :class:`DepthFrame` (the engines
+  capture frames: ``World.capture_depth``).
 - :mod:`~scoop_gym.perception.cloud`: :func:`depth_to_points`.
 - :mod:`~scoop_gym.perception.planes`: seeded RANSAC (:func:`ransac_plane`) and :func:`segment_scene`.
 - :mod:`~scoop_gym.perception.voxels`: :func:`voxelize` and :func:`scene_grid`.
 
-:func:`observe_voxels` runs them in order on a built scene.
+:func:`observe_voxels` runs them in order on one depth frame. Nothing here touches a world: the env captures the
+frame (``world.capture_depth(camera, *place_camera(layout))``) and hands it over.
 """
 
 from __future__ import annotations
@@ -17,12 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scoop_gym.perception.camera import DepthCamera, DepthFrame, Intrinsics, capture, place_camera
+from scoop_gym.perception.camera import DepthCamera, DepthFrame, Intrinsics, place_camera
 from scoop_gym.perception.cloud import depth_to_points, valid_pixels
 from scoop_gym.perception.planes import Plane, Segmentation, fit_plane, ransac_plane, segment_scene
 from scoop_gym.perception.voxels import GRID_EXTENT, GRID_SIZE, SceneGrid, grid_frame, scene_grid, voxelize
-from scoop_gym.scene.scene import SceneLayout
-from scoop_gym.sim.world import World
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ class VoxelObservation:
         grid_rotation: 3×3, columns = grid axes in the world.
         frame: the depth capture (depth, ground-truth segmentation mask, intrinsics, pose).
         segmentation: the full :class:`Segmentation` (planes and per-point masks over the cloud).
-        timings: seconds spent in ``render``, ``cloud``, ``segment`` and ``voxelize``.
+        timings: seconds spent in ``cloud``, ``segment`` and ``voxelize``.
     """
 
     grid: np.ndarray
@@ -55,33 +55,27 @@ class VoxelObservation:
     timings: dict[str, float]
 
 
-def observe_voxels(world: World, layout: SceneLayout, rng: np.random.Generator,
-                   camera: DepthCamera | None = None) -> VoxelObservation:
-    """Place the camera for ``layout`` (:func:`place_camera`), capture, segment, voxelize.
+def observe_voxels(frame: DepthFrame, viewpoint, rng: np.random.Generator) -> VoxelObservation:
+    """Back-project one depth frame, segment it, voxelize object and wall.
 
-    Everything the camera sees is in the cloud: capture before the hand moves into view (a hand hovering
-    above the object is not taken for it — the object must rest on the table — but may occlude it).
+    The frame should be captured before the hand moves into view (a hand hovering above the object is not
+    taken for it — the object must rest on the table — but may occlude it).
 
     Args:
-        world: the world (either engine), built by :func:`~scoop_gym.scene.scene.build_scene`.
-        layout: its layout (only used to place the camera; the grid's frame comes from the estimated planes).
-        rng: the generator RANSAC draws from (e.g. the env's ``np_random``).
-        camera: the camera; default :class:`DepthCamera` ().
+        frame: the depth capture (``World.capture_depth`` of the camera :func:`place_camera` placed).
+        viewpoint: the camera's eye, m (world): RANSAC orients the planes' normals toward it.
+        rng: the generator RANSAC draws from (e.g. one seeded from the env's ``np_random``).
 
     Returns:
-        The :class:`VoxelObservation`.
+        The :class:`VoxelObservation`; its timings are ``cloud``, ``segment`` and ``voxelize``, s.
 
     Raises:
-        ValueError: the scene gives no table, wall or object in view.
+        ValueError: the frame gives no table, wall or object in view.
     """
-    camera = DepthCamera() if camera is None else camera
-    t0 = time.perf_counter()
-    eye, target = place_camera(layout)
-    frame = world.capture_depth(camera, eye, target)
     t1 = time.perf_counter()
     points = depth_to_points(frame.depth, frame.intrinsics, frame.camera_pose)
     t2 = time.perf_counter()
-    seg = segment_scene(points, rng, viewpoint=eye)
+    seg = segment_scene(points, rng, viewpoint=np.asarray(viewpoint, dtype=float))
     t3 = time.perf_counter()
     grid = scene_grid(seg.object_points, seg.wall_points, seg.wall_normal, up=seg.table_normal,
                       floor=-seg.table_plane.offset)
@@ -89,7 +83,7 @@ def observe_voxels(world: World, layout: SceneLayout, rng: np.random.Generator,
     return VoxelObservation(grid=grid.grid, object_points=seg.object_points, wall_points=seg.wall_points,
                             wall_normal=seg.wall_normal, table_normal=seg.table_normal, grid_origin=grid.origin,
                             grid_rotation=grid.rotation, frame=frame, segmentation=seg,
-                            timings={"render": t1 - t0, "cloud": t2 - t1, "segment": t3 - t2, "voxelize": t4 - t3})
+                            timings={"cloud": t2 - t1, "segment": t3 - t2, "voxelize": t4 - t3})
 
 
 __all__ = [
@@ -102,7 +96,6 @@ __all__ = [
     "SceneGrid",
     "Segmentation",
     "VoxelObservation",
-    "capture",
     "depth_to_points",
     "fit_plane",
     "grid_frame",

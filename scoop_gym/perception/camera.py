@@ -1,4 +1,5 @@
-"""A simulated depth camera: where it stands, and one headless depth capture.
+"""A simulated depth camera: its optics, where it stands, and what one capture holds (the engines capture:
+``scoop_gym.sim.bullet.camera``, ``scoop_gym.sim.mujoco.render``).
 
 Frames. The camera frame {C} follows the computer-vision (OpenCV) convention: x right, y down, z along the
 optical axis (forward), origin at the optical centre. ``camera_pose`` is the 4×4 transform world ← {C}.
@@ -16,10 +17,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-import pybullet
 
 from scoop_gym.scene.scene import SceneLayout
 
@@ -117,11 +116,6 @@ class DepthCamera:
         """Width over height."""
         return self.width / self.height
 
-    def projection_matrix(self, pb_client: Any) -> tuple[float, ...]:
-        """PyBullet's OpenGL projection matrix (16 floats, column-major)."""
-        return tuple(pb_client.computeProjectionMatrixFOV(float(self.fov_deg), self.aspect, float(self.near),
-                                                          float(self.far)))
-
     def intrinsics(self, projection: Sequence[float] | None = None) -> Intrinsics:
         """Pinhole intrinsics matching the OpenGL projection matrix ``projection`` (default: this camera's).
 
@@ -136,7 +130,7 @@ class DepthCamera:
             f = 1.0 / math.tan(math.radians(self.fov_deg) / 2.0)
             p00, p11, p02, p12 = f / self.aspect, f, 0.0, 0.0
         else:
-            P = _matrix(projection, "projection")
+            P = gl_matrix(projection, "projection")
             p00, p11, p02, p12 = P[0, 0], P[1, 1], P[0, 2], P[1, 2]
         w, h = self.width, self.height
         return Intrinsics(fx=float(p00 * w / 2.0), fy=float(p11 * h / 2.0), cx=float((1.0 - p02) * w / 2.0),
@@ -157,11 +151,11 @@ class DepthFrame:
 
     Attributes:
         depth: ``(height, width)`` depth along the optical axis, m; 0 = no return.
-        segmentation: ``(height, width)`` int PyBullet body id per pixel, −1 where nothing was hit. Ground
+        segmentation: ``(height, width)`` int engine body id per pixel, −1 where nothing was hit. Ground
             truth for checking a segmentation, not something a real camera gives.
         intrinsics: pinhole intrinsics of ``depth``.
         camera_pose: 4×4 world ← {C} (OpenCV axes: x right, y down, z forward), m.
-        view_matrix: the OpenGL view matrix PyBullet rendered with (16 floats, column-major).
+        view_matrix: the OpenGL view matrix of the capture (16 floats, column-major).
         projection_matrix: the OpenGL projection matrix (16 floats, column-major).
     """
 
@@ -210,45 +204,7 @@ def place_camera(layout: SceneLayout, distance: float = 0.6, height: float = 0.5
     return layout.from_wall(eye), layout.from_wall(centre)
 
 
-def capture(pb_client: Any, camera: DepthCamera, eye: Sequence[float], target: Sequence[float],
-            up: Sequence[float] = (0.0, 0.0, 1.0)) -> DepthFrame:
-    """Render one depth image with PyBullet's headless TinyRenderer.
-
-    Args:
-        pb_client: a ``BulletClient`` (e.g. ``sim.client``), never the global connection.
-        camera: image size and optics.
-        eye: camera position, world frame, m.
-        target: a point on the optical axis, world frame, m (≠ ``eye``).
-        up: world direction that appears up in the image (not parallel to ``target − eye``).
-
-    Returns:
-        The depth image (m, 0 = no return), segmentation mask, intrinsics and camera pose.
-
-    Raises:
-        ValueError: ``eye``, ``target`` or ``up`` are not finite 3-vectors, or the view is degenerate.
-    """
-    if not isinstance(camera, DepthCamera):
-        raise ValueError(f"camera must be a DepthCamera, got {type(camera).__name__}")
-    e, t, u = (checked_point(v, name) for v, name in ((eye, "eye"), (target, "target"), (up, "up")))
-    forward = t - e
-    if np.linalg.norm(forward) < 1e-9:
-        raise ValueError("capture: target must differ from eye")
-    if np.linalg.norm(np.cross(forward / np.linalg.norm(forward), u)) < 1e-6 * max(np.linalg.norm(u), 1e-300):
-        raise ValueError("capture: up must not be parallel to the viewing direction (target − eye)")
-    view = tuple(pb_client.computeViewMatrix(e.tolist(), t.tolist(), u.tolist()))
-    projection = camera.projection_matrix(pb_client)
-    w, h = camera.width, camera.height
-    _, _, _, depth_buffer, seg = pb_client.getCameraImage(w, h, view, projection, shadow=0,
-                                                          renderer=pybullet.ER_TINY_RENDERER)
-    depth = camera.linearize(np.asarray(depth_buffer, dtype=np.float64).reshape(h, w))
-    segmentation = np.asarray(seg, dtype=np.int32).reshape(h, w)
-    # view = world → OpenGL eye frame (x right, y up, z backward); {C} flips y and z.
-    pose = np.linalg.inv(_matrix(view, "view")) @ np.diag([1.0, -1.0, -1.0, 1.0])
-    return DepthFrame(depth=depth, segmentation=segmentation, intrinsics=camera.intrinsics(projection),
-                      camera_pose=pose, view_matrix=view, projection_matrix=projection)
-
-
-def checked_point(value: Any, name: str) -> np.ndarray:
+def checked_point(value, name: str) -> np.ndarray:
     """``value`` as a finite 3-vector (a camera's eye, target or up, world frame); a ValueError names ``name``."""
     v = np.asarray(value, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
@@ -256,8 +212,8 @@ def checked_point(value: Any, name: str) -> np.ndarray:
     return v
 
 
-def _matrix(values: Sequence[float], name: str) -> np.ndarray:
-    """A 4×4 matrix from PyBullet's 16 column-major floats."""
+def gl_matrix(values: Sequence[float], name: str) -> np.ndarray:
+    """A 4×4 matrix from OpenGL's 16 column-major floats (a view or projection matrix)."""
     m = np.asarray(values, dtype=float)
     if m.size != 16:
         raise ValueError(f"{name} matrix must have 16 entries, got {m.size}")

@@ -149,12 +149,3 @@ def wall_centre(layout: SceneLayout) -> np.ndarray:
     """Centre of the wall box (half extents :data:`WALL_HALF`), m, world: its face on {W}'s y–z plane."""
     u = layout.wall_rotation[:, 0]
     return layout.wall_origin + u * WALL_HALF[0] + np.array([0.0, 0.0, WALL_HALF[2]])
-
-
-def build_scene(world, obj: ObjectSpec, wall_angle: float, gap: float | None, rng: np.random.Generator,
-                randomization: Randomization, object_yaw: float | None = None) -> SceneLayout:
-    """Draw a layout (:func:`draw_layout`) and create table, wall and object in ``world`` (a freshly reset
-    :class:`~scoop_gym.sim.world.World` of either engine); the same arguments as :func:`draw_layout`."""
-    layout = draw_layout(obj, wall_angle, gap, rng, randomization, object_yaw)
-    world.add_scene(obj, layout)
-    return layout

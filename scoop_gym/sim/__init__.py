@@ -1,10 +1,15 @@
-"""The engine boundary: every call into PyBullet or MuJoCo made on the envs' behalf.
+"""The engine boundary: every call into PyBullet or MuJoCo made on the envs' behalf, one package per engine.
 
-- :mod:`~scoop_gym.sim.world`: the :class:`World` and :class:`Hand` interfaces and the :class:`ContactReading`.
+- :mod:`~scoop_gym.sim.world`: the :class:`World` and :class:`Hand` interfaces (the hand's tendon drive, hold and
+  wrist glide written once) and the :class:`ContactReading`.
 - :mod:`~scoop_gym.sim.settings`: :class:`SolverSettings` and :data:`PHYSICS_VERSION`, for both engines.
-- :mod:`~scoop_gym.sim.bullet`: the PyBullet world (the default engine).
-- :mod:`~scoop_gym.sim.mujoco`: the MuJoCo world (``pip install 'scoop_gym[mujoco]'``).
-- :mod:`~scoop_gym.sim.transforms`: rotations in Bullet's arithmetic, for code above the boundary.
+- :mod:`~scoop_gym.sim.bullet`: the PyBullet engine, ``BulletWorld`` and ``BulletHand`` (the default).
+- :mod:`~scoop_gym.sim.mujoco`: the MuJoCo engine, ``MujocoWorld`` and ``MujocoHand``
+  (``pip install 'scoop_gym[mujoco]'``).
+- :mod:`~scoop_gym.sim.transforms`: rotations in Bullet's arithmetic, without PyBullet, for code above the boundary.
+
+Nothing outside ``sim/bullet/`` imports PyBullet and nothing outside ``sim/mujoco/`` imports MuJoCo
+(``tests/test_layout.py``), so either engine runs without the other installed.
 """
 
 from __future__ import annotations
@@ -14,17 +19,24 @@ ENGINES = ("pybullet", "mujoco")
 
 DEFAULT_ENGINE = ENGINES[0]
 
+_ENGINE_MODULES = {"pybullet": ("pybullet", "pybullet_utils"), "mujoco": ("mujoco",)}
+_INSTALL_HINTS = {"pybullet": "PyBullet: pip install pybullet", "mujoco": "MuJoCo: pip install 'scoop_gym[mujoco]'"}
+
 
 def check_engine(engine) -> str:
     """``engine`` as a known engine name (case-insensitive); a ValueError names the choices."""
     name = engine.lower() if isinstance(engine, str) else engine
     if name not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(map(repr, ENGINES))}, got {engine!r}")
-    if name == "mujoco":
-        try:
+    try:
+        if name == "mujoco":
             import scoop_gym.sim.mujoco  # noqa: F401
-        except ImportError as error:
-            raise ImportError("engine='mujoco' needs MuJoCo: pip install 'scoop_gym[mujoco]'") from error
+        else:
+            import scoop_gym.sim.bullet  # noqa: F401
+    except ModuleNotFoundError as error:
+        if error.name not in _ENGINE_MODULES[name]:
+            raise
+        raise ImportError(f"engine={name!r} needs {_INSTALL_HINTS[name]}") from error
     return name
 
 
@@ -38,9 +50,9 @@ def make_world(engine: str = DEFAULT_ENGINE, gui: bool = False, settings=None):
     """
     engine = check_engine(engine)
     if engine == "pybullet":
-        from scoop_gym.sim.bullet import Sim
+        from scoop_gym.sim.bullet import BulletWorld
 
-        return Sim(gui=gui, settings=settings)
+        return BulletWorld(gui=gui, settings=settings)
     from scoop_gym.sim.mujoco import MujocoWorld
 
     return MujocoWorld(gui=gui, settings=settings)

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from scoop_gym.sim.settings import SolverSettings
+
 
 @dataclass(frozen=True)
 class ContactReading:
@@ -54,32 +56,93 @@ class ContactReading:
 
 
 class Hand(ABC):
-    """A hand with its scoop on a floating wrist, as the env drives it.
+    """A hand with its scoop on a floating wrist, as the env drives it; written once for both engines.
 
-    The wrist target moves every physics step (:meth:`glide_wrist`); the fingers follow a tendon
-    (synergy) motor that tracks the commanded closure at finite speed (``HandSpec.closure_time``).
+    The wrist target moves every physics step (:meth:`glide_wrist`); the fingers follow a tendon (synergy)
+    motor that tracks the commanded closure at finite speed (``HandSpec.closure_time``, :meth:`drive_step`).
+    Each engine fills in the hooks: :meth:`_wrist_path` and :meth:`_move_wrist` (the wrist's servo),
+    :meth:`_drive_fingers` (the finger springs' references), and the readings.
 
     Attributes:
+        spec: the :class:`~scoop_gym.hands.base.HandSpec`.
+        scoop: the :class:`~scoop_gym.design.scoop.ScoopDesign`, or None.
+        orientation: {H}'s orientation, quaternion xyzw (world); the wrist keeps it.
         target: the wrist target, {H} origin, m (world).
         sigma: the commanded closure ∈ [0, 1].
+        tendon: the tendon motor's state ∈ [0, 1], which follows ``sigma`` at ``1 / closure_time`` per second.
     """
 
+    spec: object
+    scoop: object
+    orientation: tuple
     target: np.ndarray
     sigma: float
+    tendon: float
 
-    @abstractmethod
+    def _start_drives(self, spec, scoop, position, orientation, time_step: float) -> None:
+        """The state every hand starts in: wrist target at ``position`` (m, world), fingers open."""
+        self.spec = spec
+        self.scoop = scoop
+        self.orientation = tuple(orientation)
+        self.target = np.asarray(position, dtype=float)
+        self.sigma = 0.0
+        self.tendon = 0.0
+        self._tendon_rate = time_step / spec.closure_time  # the tendon's largest change per physics step
+
+    # -- commands --------------------------------------------------------------------------------
     def set_closure(self, sigma: float) -> None:
-        """Command closure ``sigma`` ∈ [0, 1] (0 open, 1 closed)."""
+        """Command closure ``sigma`` ∈ [0, 1] (0 open, 1 closed); the tendon motor moves toward it."""
+        self.sigma = min(max(float(sigma), 0.0), 1.0)
 
-    @abstractmethod
+    def drive_step(self) -> None:
+        """Before one physics step: move the tendon motor toward the command by at most one step of its speed
+        (``1 / closure_time`` per second), then set the finger springs' references for this step."""
+        error = self.sigma - self.tendon
+        moved = error != 0.0
+        if moved:
+            rate = self._tendon_rate
+            self.tendon = self.sigma if abs(error) <= rate else self.tendon + (rate if error > 0 else -rate)
+        self._drive_fingers(moved)
+
     def glide_wrist(self, end, substeps: int, step) -> None:
-        """Move the wrist target to ``end`` (m, world) in ``substeps`` equal increments, one physics step
-        (``step()``) after each, the finger drives updated before each."""
+        """Move the wrist target to ``end`` (m, world) in ``substeps`` ≥ 1 equal increments, calling ``step()``
+        (one physics step) after each, the drives set before each: a target that jumped once per control
+        step would make the hand accelerate in pulses that the F/T sensor reads as contacts."""
+        move, drive = self._move_wrist, self.drive_step
+        for command in self._wrist_path(end, substeps):
+            move(command)
+            drive()
+            step()
+        self.target = self._target_of(command)
+
+    def hold(self, steps: int, step) -> None:
+        """``steps`` physics steps (``step()`` each) with the wrist target and the closure command unchanged,
+        the drives set before each (the settle before an episode, the close)."""
+        drive = self.drive_step
+        for _ in range(steps):
+            drive()
+            step()
+
+    # -- the engine's hooks ------------------------------------------------------------------------
+    @abstractmethod
+    def _wrist_path(self, end, substeps: int):
+        """The wrist's ``substeps`` commands from :attr:`target` to ``end``, in the engine's own terms (each
+        ``target + (end − target)·k/substeps``, k = 1…substeps)."""
 
     @abstractmethod
-    def hold(self, steps: int, step) -> None:
-        """``steps`` physics steps with the wrist target and the closure command unchanged."""
+    def _move_wrist(self, command) -> None:
+        """Send one command of :meth:`_wrist_path` to the wrist's servo."""
 
+    @abstractmethod
+    def _target_of(self, command) -> np.ndarray:
+        """The wrist target, m (world), that ``command`` stands for."""
+
+    @abstractmethod
+    def _drive_fingers(self, moved: bool) -> None:
+        """Set the finger drives for the tendon state :attr:`tendon` before a physics step; ``moved``: it
+        changed since the last step."""
+
+    # -- readings -------------------------------------------------------------------------------
     @abstractmethod
     def position(self) -> np.ndarray:
         """{H} origin, m (world)."""
@@ -103,10 +166,13 @@ class World(ABC):
 
     Attributes:
         engine: the engine's name (``"pybullet"`` or ``"mujoco"``).
-        settings: the :class:`~scoop_gym.sim.settings.SolverSettings`.
+        settings: the :class:`~scoop_gym.sim.settings.SolverSettings` (physics step, control rate).
+        hand: the hand :meth:`add_hand` added, None before.
     """
 
     engine: str
+    settings: SolverSettings
+    hand: Hand | None
 
     @abstractmethod
     def reset_world(self) -> None:
@@ -122,7 +188,8 @@ class World(ABC):
     def add_hand(self, spec, scoop, position, orientation) -> Hand:
         """Add the hand ``spec`` (a :class:`~scoop_gym.hands.base.HandSpec`) with ``scoop`` (a
         :class:`~scoop_gym.design.scoop.ScoopDesign` or None), {H} at ``position`` (m) and ``orientation``
-        (quaternion), fingers open, the wrist target there."""
+        (quaternion), fingers open, the wrist target there; it becomes :attr:`hand`. One hand per world:
+        :meth:`reset_world` first to add another."""
 
     @property
     @abstractmethod
@@ -130,8 +197,9 @@ class World(ABC):
         """A callable without arguments that advances one physics step."""
 
     @abstractmethod
-    def read_contacts(self, hand: Hand, origin) -> ContactReading:
-        """This step's contacts; ``origin`` is {H}'s origin (m, world) for the wrench's torques."""
+    def read_contacts(self, origin) -> ContactReading:
+        """This step's contacts of the scene and of :attr:`hand`; ``origin`` is {H}'s origin (m, world) for the
+        wrench's torques."""
 
     @abstractmethod
     def object_pose(self) -> tuple:

@@ -123,16 +123,27 @@ def object_parts(obj) -> list[np.ndarray] | None:
 
     if obj.shape in ("sphere", "cylinder", "box") or not obj.is_concave:
         return None
-    import pybullet  # V-HACD is PyBullet's; only used when the parts are not cached
-
-    path = convex_parts_file(pybullet, geometry.shape_mesh(obj.shape, obj.params))
+    path = convex_parts_file(geometry.shape_mesh(obj.shape, obj.params), _vhacd)
     return read_parts(Path(path).read_text(), np.ones(3))
+
+
+def _vhacd(source, target, log, **params) -> None:
+    """PyBullet's V-HACD, imported only when a concave object ships no parts and none are cached (a user's
+    object): built-in objects need no PyBullet on this engine."""
+    try:
+        from scoop_gym.sim.bullet.vhacd import vhacd
+    except ModuleNotFoundError as error:
+        if error.name not in ("pybullet", "pybullet_utils"):
+            raise
+        raise ImportError("a concave object outside the built-in sets needs its convex parts computed by "
+                          "PyBullet's V-HACD once (they are cached): pip install pybullet") from error
+    vhacd(source, target, log, **params)
 
 
 def add_object(spec: mujoco.MjSpec, obj, layout, rolling: float, spinning: float) -> list[Surface]:
     """The object as a free body ``object`` at its resting pose (yaw ``layout.object_yaw``), with the layout's mass
     (inertia scaled with it) and friction."""
-    from scoop_gym.objects.builder import object_rgba, principal_inertia
+    from scoop_gym.objects.body import object_rgba, principal_inertia
     from scoop_gym.objects.decomposition import COLLISION_MARGIN
 
     body = spec.worldbody.add_body(name="object", pos=[0.0, 0.0, 0.0],

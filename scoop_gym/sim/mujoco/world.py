@@ -25,15 +25,15 @@ class MujocoHand(Hand):
 
     def __init__(self, world: MujocoWorld, spec, scoop, layout: build.HandModel, position, orientation):
         self.world = world
-        self.spec = spec
-        self.scoop = scoop
+        self._start_drives(spec, scoop, position, orientation, world.settings.time_step)
         m = world.model
         self._data = world.data
         self._root = m.body("hand").id
         # The wrist's slides: their velocities are {H}'s (world axes); their servos' ctrl is the target's
         # displacement from the start pose.
         self._slide_velocity = int(m.jnt_dofadr[m.joint("wrist_x").id])
-        self._wrist_ctrl = m.actuator("wrist_x").id
+        i = m.actuator("wrist_x").id
+        self._wrist_ctrl = self._data.ctrl[i:i + 3]  # a view: writing it commands the servos
         self._start = np.asarray(position, dtype=float)
         qpos = [int(m.jnt_qposadr[m.joint(n).id]) for n in layout.joints]
         self._ctrl = np.array([m.actuator(n).id for n in layout.actuators])
@@ -45,43 +45,25 @@ class MujocoHand(Hand):
         self._plate = None if layout.plate_body is None else m.body(layout.plate_body).id
         if layout.hinge is not None:
             self._data.ctrl[m.actuator(layout.hinge).id] = spec.hinge_stop
-        self.orientation = tuple(orientation)
-        self.target = np.asarray(position, dtype=float)
-        self.sigma = 0.0
-        self.tendon = 0.0
-        self._tendon_rate = world.settings.time_step / spec.closure_time
 
-    # -- commands --------------------------------------------------------------------------------
-    def set_closure(self, sigma: float) -> None:
-        self.sigma = min(max(float(sigma), 0.0), 1.0)
-
-    def drive_step(self) -> None:
-        """Before one physics step: the tendon motor moves toward the command at its speed, and each finger's
-        spring reference follows it (σ·q_closed)."""
-        error = self.sigma - self.tendon
-        if error != 0.0:
-            rate = self._tendon_rate
-            self.tendon = self.sigma if abs(error) <= rate else self.tendon + (rate if error > 0 else -rate)
-            self._data.ctrl[self._ctrl] = self.tendon * self._closed
-
-    def glide_wrist(self, end, substeps: int, step) -> None:
+    # -- the hooks of Hand ---------------------------------------------------------------------------
+    def _wrist_path(self, end, substeps: int):
+        # In the servos' terms, displacements from the start pose; every substep's at once (start + delta·k/n,
+        # the same products and sums as one at a time).
         start = self.target - self._start
         delta = np.asarray(end, dtype=float) - self.target
-        ctrl = self._data.ctrl
-        i = self._wrist_ctrl
-        # Every substep's target at once (start + delta·k/n, the same products and sums as one at a time).
-        targets = start + np.outer(np.arange(1, substeps + 1) / substeps, delta)
-        drive = self.drive_step
-        for target in targets:
-            ctrl[i:i + 3] = target
-            drive()
-            step()
-        self.target = self._start + ctrl[i:i + 3]
+        return start + np.outer(np.arange(1, substeps + 1) / substeps, delta)
 
-    def hold(self, steps: int, step) -> None:
-        for _ in range(steps):
-            self.drive_step()
-            step()
+    def _move_wrist(self, command) -> None:
+        self._wrist_ctrl[:] = command
+
+    def _target_of(self, command) -> np.ndarray:
+        return self._start + command
+
+    def _drive_fingers(self, moved: bool) -> None:
+        # The springs' references are the actuators' ctrl: only a moving tendon changes them.
+        if moved:
+            self._data.ctrl[self._ctrl] = self.tendon * self._closed
 
     # -- readings -------------------------------------------------------------------------------
     def position(self) -> np.ndarray:
@@ -137,7 +119,7 @@ class MujocoWorld(World):
 
     # -- building ---------------------------------------------------------------------------------
     def add_scene(self, obj, layout) -> None:
-        from scoop_gym.objects.builder import ROLLING_FRICTION, SPINNING_FRICTION
+        from scoop_gym.objects.body import ROLLING_FRICTION, SPINNING_FRICTION
         from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, wall_centre
 
         self._surfaces += build.add_table_and_wall(self._spec, layout, WALL_HALF, wall_centre(layout),
@@ -215,7 +197,7 @@ class MujocoWorld(World):
         return self._step
 
     # -- readings -------------------------------------------------------------------------------
-    def read_contacts(self, hand, origin) -> ContactReading:
+    def read_contacts(self, origin) -> ContactReading:
         """This step's contacts. The wrench is MuJoCo's own sum of the contact forces on the hand's bodies
         (``cfrc_ext`` after ``mj_rnePostConstraint``; the wrist has no equality constraint that would add to
         it), moved to {H}'s origin; the normal forces per pair of bodies come from the contacts' constraint
@@ -262,7 +244,7 @@ class MujocoWorld(World):
                 rx, ry, rz = cx - ox, cy - oy, cz - oz  # the torques are about the hand tree's centre of mass
                 wrench[:] = (fx, fy, fz, tx + ry * fz - rz * fy, ty + rz * fx - rx * fz, tz + rx * fy - ry * fx)
         hand_wall, hand_object, scoop_object, object_table, object_wall = sums
-        scoop = scoop_object if hand is not None and hand.scoop is not None else None
+        scoop = scoop_object if self.hand is not None and self.hand.scoop is not None else None
         return ContactReading(hand_wall, hand_object, scoop, object_table, object_wall, touching_wall,
                               touching_object, wrench)
 

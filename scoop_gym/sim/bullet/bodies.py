@@ -1,7 +1,7 @@
-"""Create PyBullet bodies from :class:`~scoop_gym.objects.spec.ObjectSpec`.
+"""PyBullet bodies from engine-neutral specs: the table, the wall and an object.
 
-The body's base (link) frame is the object's resting frame: z up, lowest point at z = 0, footprint centred.
-Note that PyBullet's ``getBasePositionAndOrientation`` reports the *inertial* frame (centre of mass); use
+An object's base (link) frame is its resting frame: z up, lowest point at z = 0, footprint centred. Note that
+PyBullet's ``getBasePositionAndOrientation`` reports the *inertial* frame (centre of mass); use
 :func:`resting_pose` to read the base frame back.
 """
 
@@ -9,15 +9,12 @@ from __future__ import annotations
 
 import math
 import os
-import zlib
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
-import trimesh
-from scipy.spatial.transform import Rotation
 
 from scoop_gym.objects import geometry, packed
+from scoop_gym.objects.body import ROLLING_FRICTION, SPINNING_FRICTION, object_rgba, principal_inertia
 from scoop_gym.objects.decomposition import (
     COLLISION_MARGIN,
     clip_hull,
@@ -26,30 +23,31 @@ from scoop_gym.objects.decomposition import (
     visual_mesh_file,
 )
 from scoop_gym.objects.spec import ObjectSpec
-
-ROLLING_FRICTION = 1e-4
-"""Rolling friction coefficient, m (small: a ball on a table slows down, but still rolls)."""
-
-SPINNING_FRICTION = 1e-3
-"""Spinning (torsional) friction coefficient, m (small; damps spinning about the contact normal)."""
+from scoop_gym.sim.bullet.client import BulletClient, pybullet
+from scoop_gym.sim.bullet.vhacd import vhacd
 
 _LYING = (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5))  # +90 deg about y: cylinder axis z -> x
-_PALETTE = (  # muted colours, picked per object name so that renders are stable
-    (0.85, 0.33, 0.10, 1.0),
-    (0.93, 0.69, 0.13, 1.0),
-    (0.47, 0.67, 0.19, 1.0),
-    (0.30, 0.75, 0.93, 1.0),
-    (0.00, 0.45, 0.74, 1.0),
-    (0.49, 0.18, 0.56, 1.0),
-    (0.64, 0.08, 0.18, 1.0),
-    (0.60, 0.60, 0.60, 1.0),
-    (0.80, 0.55, 0.40, 1.0),
-    (0.25, 0.55, 0.45, 1.0),
-)
+WALL_RGBA = (0.8, 0.8, 0.75, 1.0)
+
+
+def add_table(pb: BulletClient, friction: float) -> int:
+    """A static plane at z = 0 with lateral friction ``friction``; returns its body id."""
+    table = pb.createMultiBody(0.0, pb.createCollisionShape(pybullet.GEOM_PLANE))
+    pb.changeDynamics(table, -1, lateralFriction=friction)
+    return table
+
+
+def add_wall(pb: BulletClient, half_extents, centre, yaw: float, friction: float) -> int:
+    """A static box of ``half_extents`` (m) at ``centre`` (m, world) turned by ``yaw`` (rad) about z."""
+    col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half_extents)
+    vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=half_extents, rgbaColor=WALL_RGBA)
+    wall = pb.createMultiBody(0.0, col, vis, list(centre), pybullet.getQuaternionFromEuler([0.0, 0.0, yaw]))
+    pb.changeDynamics(wall, -1, lateralFriction=friction)
+    return wall
 
 
 def spawn_object(
-    pb: Any,
+    pb: BulletClient,
     spec: ObjectSpec,
     position_xy: Sequence[float] = (0.0, 0.0),
     yaw: float = 0.0,
@@ -61,7 +59,7 @@ def spawn_object(
     cached in ``cache_dir``; convex meshes use their convex hull directly.
 
     Args:
-        pb: the ``pybullet_utils.bullet_client.BulletClient`` to build in (never the global pybullet state).
+        pb: the world's ``BulletClient`` to build in (never the global pybullet state).
         spec: the object.
         position_xy: ``(x, y)`` of the resting-frame origin in the world, m.
         yaw: rotation about the world z axis, rad.
@@ -106,12 +104,7 @@ def spawn_object(
     return body
 
 
-def object_mesh(spec: ObjectSpec) -> trimesh.Trimesh:
-    """A new triangle mesh of ``spec`` in its resting frame, m (free to modify)."""
-    return geometry.shape_mesh(spec.shape, spec.params).copy()
-
-
-def resting_pose(pb: Any, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+def resting_pose(pb: BulletClient, body: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """World pose ``(position, quaternion xyzw)`` of a body's base frame (= the object's resting frame)."""
     com_pos, com_orn = pb.getBasePositionAndOrientation(body)
     local_pos, local_orn = pb.getDynamicsInfo(body, -1)[3:5]
@@ -119,14 +112,14 @@ def resting_pose(pb: Any, body: int) -> tuple[tuple[float, ...], tuple[float, ..
     return pb.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
 
 
-def world_hull_points(pb: Any, body: int, spec: ObjectSpec) -> np.ndarray:
+def world_hull_points(pb: BulletClient, body: int, spec: ObjectSpec) -> np.ndarray:
     """The spec's hull points at the body's current pose, ``(N, 3)`` in the world frame, m."""
     pos, orn = resting_pose(pb, body)
     rot = np.asarray(pb.getMatrixFromQuaternion(orn), dtype=float).reshape(3, 3)
     return spec.hull_points() @ rot.T + np.asarray(pos)
 
 
-def _collision_shape(pb: Any, spec: ObjectSpec, cache_dir: str | os.PathLike | None) -> int:
+def _collision_shape(pb: BulletClient, spec: ObjectSpec, cache_dir: str | os.PathLike | None) -> int:
     p = spec.params
     if spec.shape == "sphere":
         return pb.createCollisionShape(
@@ -153,18 +146,13 @@ def _collision_shape(pb: Any, spec: ObjectSpec, cache_dir: str | os.PathLike | N
         if hull is None:
             hull = clip_hull(spec.hull_points(), spec.bounds).vertices
         return pb.createCollisionShape(pb.GEOM_MESH, vertices=hull.tolist())
-    parts = convex_parts_file(pb, solid, cache_dir)
+    parts = convex_parts_file(solid, vhacd, cache_dir)
     # flags=0: PyBullet makes one convex hull per `o` group of the OBJ (a compound), which a dynamic body
     # needs; GEOM_FORCE_CONCAVE_TRIMESH would give a static-only triangle mesh.
     return pb.createCollisionShape(pb.GEOM_MESH, fileName=str(parts), meshScale=[1.0, 1.0, 1.0], flags=0)
 
 
-def object_rgba(spec: ObjectSpec) -> tuple[float, float, float, float]:
-    """The object's colour (RGBA), picked by its name so that renders are stable."""
-    return _PALETTE[zlib.crc32(spec.name.encode()) % len(_PALETTE)]
-
-
-def _visual_shape(pb: Any, spec: ObjectSpec, cache_dir=None) -> int:
+def _visual_shape(pb: BulletClient, spec: ObjectSpec, cache_dir=None) -> int:
     p, rgba = spec.params, object_rgba(spec)
     if spec.shape == "sphere":
         return pb.createVisualShape(
@@ -188,13 +176,3 @@ def _visual_shape(pb: Any, spec: ObjectSpec, cache_dir=None) -> int:
     # From a cached file: vertex-list visual meshes leak in PyBullet (decomposition.visual_mesh_file).
     path = visual_mesh_file(geometry.shape_mesh(spec.shape, p), cache_dir)
     return pb.createVisualShape(pb.GEOM_MESH, fileName=str(path), rgbaColor=rgba)
-
-
-def principal_inertia(tensor: np.ndarray) -> tuple[list[float], list[float]]:
-    """Principal moments (kg·m²) and the quaternion (xyzw) of the principal axes in the resting frame."""
-    moments, axes = np.linalg.eigh(np.asarray(tensor, dtype=float))
-    if np.allclose(tensor, np.diag(np.diag(tensor)), atol=1e-6 * float(np.abs(tensor).max())):
-        return np.diag(tensor).tolist(), [0.0, 0.0, 0.0, 1.0]  # already principal: keep the frame's axes
-    if np.linalg.det(axes) < 0:
-        axes[:, 2] = -axes[:, 2]
-    return np.clip(moments, 1e-12, None).tolist(), Rotation.from_matrix(axes).as_quat().tolist()

@@ -1,47 +1,29 @@
-"""A PyBullet world that owns its own client.
+"""The PyBullet world behind the envs: one client of its own, bodies addressed by name.
 
-Nothing in scoop_gym touches the global ``pybullet`` connection: every module receives a
-:class:`Sim` (or its ``pb`` client) and addresses bodies by name. A reset rebuilds the
-whole world with ``resetSimulation`` so that two rollouts from the same seed are
-bit-for-bit identical (PyBullet keeps warm-starting caches that ``restoreState`` does
-not fully clear, see panda-gym#94).
+Nothing in scoop_gym touches the global ``pybullet`` connection: the world owns its client, and the builders of
+this package (``bodies.py``, ``hand.py``, ``camera.py``) take it from the world. A reset rebuilds the whole
+world with ``resetSimulation`` so that two rollouts from the same seed are bit-for-bit identical (PyBullet
+keeps warm-starting caches that ``restoreState`` does not fully clear, see panda-gym#94).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-import os
-import sys
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
+from scoop_gym.objects.spec import ObjectSpec
+from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, SceneLayout, wall_centre
+from scoop_gym.sim.bullet import bodies
+from scoop_gym.sim.bullet.camera import capture
+from scoop_gym.sim.bullet.client import BulletClient, connect, pybullet
+from scoop_gym.sim.bullet.hand import BulletHand
 from scoop_gym.sim.settings import GRAVITY, SolverSettings
 from scoop_gym.sim.world import ContactReading, World
 
 
-def _connect(gui: bool) -> BulletClient:
-    """A new client; in DIRECT mode PyBullet's C-level "argv[0]=" line is kept off stdout."""
-    if gui:
-        return BulletClient(connection_mode=pybullet.GUI)
-    try:
-        sys.stdout.flush()
-        saved = os.dup(1)
-    except (OSError, ValueError):  # no real stdout file descriptor
-        return BulletClient(connection_mode=pybullet.DIRECT)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        return BulletClient(connection_mode=pybullet.DIRECT)
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
-
-
-class Sim(World):
+class BulletWorld(World):
     """One PyBullet world (DIRECT or GUI) with named bodies: the PyBullet engine behind the envs.
 
     Args:
@@ -51,9 +33,10 @@ class Sim(World):
 
     def __init__(self, gui: bool = False, settings: SolverSettings | None = None):
         self.settings = settings or SolverSettings()
-        self.pb: BulletClient | None = _connect(gui)
+        self.pb: BulletClient | None = connect(gui)
         self.gui = gui
         self.bodies: dict[str, int] = {}
+        self.hand: BulletHand | None = None
         self._step = self._object_queries = None
         self.reset_world()
 
@@ -74,6 +57,7 @@ class Sim(World):
         )
         pb.setGravity(0.0, 0.0, -GRAVITY)
         self.bodies.clear()
+        self.hand = None
         # Queries bound once per world: BulletClient builds a new partial on every attribute access.
         self._step = functools.partial(pybullet.stepSimulation, physicsClientId=pb._client)
         self._object_queries = None
@@ -91,7 +75,7 @@ class Sim(World):
     def client(self) -> BulletClient:
         """The live client; raises if the world was closed."""
         if self.pb is None:
-            raise RuntimeError("this Sim was closed")
+            raise RuntimeError("this BulletWorld was closed")
         return self.pb
 
     # -- bodies ---------------------------------------------------------------------------------
@@ -147,22 +131,13 @@ class Sim(World):
         """``stepSimulation`` bound to this client (one physics step per call)."""
         return self._step
 
-    def add_scene(self, obj, layout) -> None:
+    def add_scene(self, obj: ObjectSpec, layout: SceneLayout) -> None:
         """Table, wall and object (names ``table``, ``wall``, ``object``) of ``layout``."""
-        from scoop_gym.objects import spawn_object
-        from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, wall_centre
-
         pb = self.client
-        table = pb.createMultiBody(0.0, pb.createCollisionShape(pybullet.GEOM_PLANE))
-        pb.changeDynamics(table, -1, lateralFriction=TABLE_FRICTION)
-        self.add("table", table)
-        wall_col = pb.createCollisionShape(pybullet.GEOM_BOX, halfExtents=WALL_HALF)
-        wall_vis = pb.createVisualShape(pybullet.GEOM_BOX, halfExtents=WALL_HALF, rgbaColor=(0.8, 0.8, 0.75, 1))
-        wall = pb.createMultiBody(0.0, wall_col, wall_vis, wall_centre(layout).tolist(),
-                                  pybullet.getQuaternionFromEuler([0.0, 0.0, layout.wall_angle]))
-        pb.changeDynamics(wall, -1, lateralFriction=WALL_FRICTION)
-        self.add("wall", wall)
-        body = spawn_object(pb, obj, position_xy=(0.0, 0.0), yaw=layout.object_yaw)
+        self.add("table", bodies.add_table(pb, TABLE_FRICTION))
+        self.add("wall", bodies.add_wall(pb, WALL_HALF, wall_centre(layout).tolist(), layout.wall_angle,
+                                         WALL_FRICTION))
+        body = bodies.spawn_object(pb, obj, position_xy=(0.0, 0.0), yaw=layout.object_yaw)
         inertia = np.asarray(pb.getDynamicsInfo(body, -1)[2]) * (layout.object_mass / obj.mass)
         pb.changeDynamics(body, -1, mass=layout.object_mass, localInertiaDiagonal=inertia.tolist(),
                           lateralFriction=layout.object_friction)
@@ -171,16 +146,18 @@ class Sim(World):
         self._object_queries = (bind(pybullet.getBasePositionAndOrientation, body),
                                 bind(pybullet.getBaseVelocity, body), bind(pybullet.getContactPoints, body))
 
-    def add_hand(self, spec, scoop, position, orientation):
-        """The hand as a :class:`~scoop_gym.hands.robot.Robot` on a wrist constraint, named ``hand``."""
-        from scoop_gym.hands.robot import Robot
+    def add_hand(self, spec, scoop, position, orientation) -> BulletHand:
+        """The hand as a :class:`~scoop_gym.sim.bullet.hand.BulletHand` on a wrist constraint, named ``hand``."""
+        if self.hand is not None:
+            raise RuntimeError("this world has a hand already; reset_world() first")
+        self.hand = BulletHand(self, spec, scoop, position, orientation)
+        return self.hand
 
-        return Robot(self, spec, scoop, position, orientation)
-
-    def read_contacts(self, hand, origin) -> ContactReading:
+    def read_contacts(self, origin) -> ContactReading:
         """This step's contacts, from ``getContactPoints`` of the hand and of the object."""
-        bodies = self.bodies
-        obj, wall, table = bodies["object"], bodies["wall"], bodies["table"]
+        hand = self.hand
+        ids = self.bodies
+        obj, wall, table = ids["object"], ids["wall"], ids["table"]
         scoop_link = hand.body.scoop_link
         hand_contacts = hand.contacts()
         hand_wall = hand_object = scoop_object = object_table = object_wall = 0.0
@@ -212,9 +189,7 @@ class Sim(World):
         return self._object_queries[1]()[0]
 
     def capture_depth(self, camera, eye, target, up=(0.0, 0.0, 1.0)):
-        """A depth frame from PyBullet's headless TinyRenderer (:func:`scoop_gym.perception.camera.capture`)."""
-        from scoop_gym.perception.camera import capture
-
+        """A depth frame from PyBullet's headless TinyRenderer (:func:`scoop_gym.sim.bullet.camera.capture`)."""
         return capture(self.client, camera, eye, target, up)
 
     def render_rgb(self, layout) -> np.ndarray:
