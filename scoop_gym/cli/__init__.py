@@ -20,7 +20,8 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options), by module
   run or a reference policy on fresh episodes, success with a Wilson interval.
 
 Each module parses its own arguments and calls the library; this one only dispatches. Bad names and values
-exit with status 2 and one line ``scoop-gym: error: ...`` on stderr.
+exit with status 2 and one line ``scoop-gym: error: ...`` on stderr; so does a command whose run folder or
+output another command is writing (:mod:`scoop_gym.runlock`: a run has one writer).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from collections.abc import Sequence
 
 from scoop_gym.cli import bench, demo, design, evaluate, experiments, export, rl, selector, validate
 from scoop_gym.cli.common import EXIT_USAGE, PROG
+from scoop_gym.runlock import RunLockedError
 
 COMMAND_GROUPS = (evaluate, design, selector, experiments, demo, export, bench, validate, rl)
 """The modules whose ``add_commands(subparsers)`` register the subcommands, in ``--help`` order."""
@@ -74,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, RunLockedError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

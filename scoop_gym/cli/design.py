@@ -4,10 +4,12 @@ cluster into, and how well the design objective predicts dynamic success."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from scoop_gym.cli.common import add_backend_args, add_engine_arg, check_positives
 from scoop_gym.grasp.quality import DEFAULT_QUALITY
+from scoop_gym.runlock import exclusive_run
 
 
 def add_commands(sub) -> None:
@@ -75,8 +77,9 @@ def cmd_design(args: argparse.Namespace) -> int:
         objects = [o for o in objects if o.name not in excluded]
         if not objects:
             raise ValueError(f"--exclude {args.exclude!r} leaves no object of {args.objects!r}")
-    rows = run_design(settings, objects, args.out, workers=args.workers or default_workers(), progress=True,
-                      limit=args.limit, backend=args.backend, address=args.address)
+    with exclusive_run(args.out):  # one writer per run folder: two would append every pair twice
+        rows = run_design(settings, objects, args.out, workers=args.workers or default_workers(), progress=True,
+                          limit=args.limit, backend=args.backend, address=args.address)
     feasible = [r for r in rows if r["feasible"]]
     print(f"{len(rows)} pairs -> {Path(args.out) / 'designs.jsonl'}; {len(feasible)} feasible")
     if rows:
@@ -114,8 +117,9 @@ def cmd_cluster(args: argparse.Namespace) -> int:
 
     check_positives(args, "--kmax", "--k")
     exclude = () if args.exclude is None else [o.name for o in resolve_objects(args.exclude)]
-    run = run_cluster(args.run, out=args.out, kmax=args.kmax, seed=args.seed, covariance_type=args.covariance,
-                      k=args.k, prefix=args.prefix, exclude=exclude)
+    with _lock_beside_run(args.run, args.out or Path(args.run) / "catalog"):
+        run = run_cluster(args.run, out=args.out, kmax=args.kmax, seed=args.seed, covariance_type=args.covariance,
+                          k=args.k, prefix=args.prefix, exclude=exclude)
     res, rows = run.result, run.rows
     dup = f", {rows.n_duplicates} repeated pair(s) dropped" if rows.n_duplicates else ""
     dup += f", {rows.n_excluded} row(s) of excluded objects left out" if rows.n_excluded else ""
@@ -158,12 +162,22 @@ def cmd_fidelity(args: argparse.Namespace) -> int:
     check_positives(args, "--pairs", "--trials", "--workers")
     if args.random < 0:
         raise ValueError(f"--random must be >= 0, got {args.random}")
-    summary = run_fidelity(args.run, pairs=args.pairs, random_designs=args.random, trials=args.trials,
-                           seed=args.seed, workers=args.workers or default_workers(), progress=True,
-                           out=args.out or _fidelity_out(args), objects=args.objects, quality=args.quality,
-                           engine=args.engine)
+    out = args.out or _fidelity_out(args)
+    with _lock_beside_run(args.run, out or Path(args.run) / "fidelity"):  # run_fidelity's default folder
+        summary = run_fidelity(args.run, pairs=args.pairs, random_designs=args.random, trials=args.trials,
+                               seed=args.seed, workers=args.workers or default_workers(), progress=True,
+                               out=out, objects=args.objects, quality=args.quality, engine=args.engine)
     print(report(summary))
     return 0
+
+
+def _lock_beside_run(run: str, out: str | Path):
+    """:func:`exclusive_run` on the output folder ``out`` of a command that reads the design run ``run``.
+
+    No lock (and so no folder created) when ``run`` is not a folder: the command's own "not found" error says
+    more than a lock would.
+    """
+    return exclusive_run(out) if Path(run).is_dir() else contextlib.nullcontext()
 
 
 def _fidelity_out(args: argparse.Namespace) -> str | None:

@@ -13,6 +13,7 @@ from scoop_gym.cli.common import (
     check_positive,
     solver_from_args,
 )
+from scoop_gym.runlock import exclusive_run
 
 
 def add_commands(sub) -> None:
@@ -66,11 +67,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if solver == SolverSettings():
         solver = None  # the env's own settings: the same trial keys as every run that passes no solver
     out.parent.mkdir(parents=True, exist_ok=True)
-    outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
-                          gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize, log=log,
-                          backend=args.backend, address=args.address, solver=solver, engine=args.engine)
-    rows = summarize(outcomes)
-    atomic_write_json(out, rows)
+    # One writer per output: a second evaluate on the same --out would log every trial twice (results.json.lock).
+    with exclusive_run(out, folder=False):
+        outcomes = run_trials(hand, scoops, args.objects, trials=args.trials, seed=args.seed, wall_angles=angles,
+                              gap=gap, workers=args.workers, progress=True, randomize=not args.no_randomize,
+                              log=log, backend=args.backend, address=args.address, solver=solver,
+                              engine=args.engine)
+        rows = summarize(outcomes)
+        atomic_write_json(out, rows)
     print(format_table(rows))
     physics = ("" if solver is None else f" at {solver.label}") + ("" if args.engine == "pybullet" else
                                                                   f" on {args.engine}")

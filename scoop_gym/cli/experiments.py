@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from scoop_gym.cli.common import add_engine_arg, check_positive, check_positives
+from scoop_gym.runlock import exclusive_run
 from scoop_gym.sim import ENGINES
+
+PIPELINE_RUNS = ("design", "data", "novel-data")
+"""The resumable runs inside a pipeline folder (design, collect, collect of the novel objects), locked with it."""
 
 
 def add_commands(sub) -> None:
@@ -57,16 +62,18 @@ def cmd_experiment(args: argparse.Namespace) -> int:
                          "with its scoops' rates on the same engine")
     out = Path(args.out) if args.out else Path(args.test) / f"exp{args.number}"
     common = {"model_scoops": meta.get("scoop_names")}
-    if args.number == 1:
-        objects = tuple(o.strip() for o in args.objects.split(",") if o.strip()) if args.objects else ex.PROTOTYPES
-        result = ex.exp1(model, train, test, args.test, objects=objects, **common)
-    elif args.number == 2:
-        result = ex.exp2(model, train, test, args.test, reference=args.reference, **common)
-    else:
-        search = PoseSearchSettings(candidates=args.pose_candidates, trials=args.pose_trials, seed=args.seed)
-        result = ex.exp3(model, train, test, args.test, out, search=search,
-                         workers=args.workers or default_workers(), progress=True, **common)
-    report = ex.write(result, out)
+    with exclusive_run(out):  # one writer per folder: Exp 3 appends its trials to logs there
+        if args.number == 1:
+            objects = (tuple(o.strip() for o in args.objects.split(",") if o.strip()) if args.objects
+                       else ex.PROTOTYPES)
+            result = ex.exp1(model, train, test, args.test, objects=objects, **common)
+        elif args.number == 2:
+            result = ex.exp2(model, train, test, args.test, reference=args.reference, **common)
+        else:
+            search = PoseSearchSettings(candidates=args.pose_candidates, trials=args.pose_trials, seed=args.seed)
+            result = ex.exp3(model, train, test, args.test, out, search=search,
+                             workers=args.workers or default_workers(), progress=True, **common)
+        report = ex.write(result, out)
     print(report.read_text(encoding="utf-8"))
     print(f"-> {out}")
     return 0
@@ -96,8 +103,12 @@ def cmd_pipeline(args: argparse.Namespace) -> int:
     check_positive("--workers", args.workers)
     engine = "" if args.engine == "pybullet" else f"-{args.engine}"
     out = Path(args.out) if args.out else Path("runs") / f"pipeline-{hand}{engine}{'-quick' if args.quick else ''}"
-    run_pipeline(hand, out, quick=args.quick, seed=args.seed, workers=args.workers or default_workers(),
-                 engine=args.engine)
+    # One writer per pipeline folder, and per design or dataset run in it (design, collect may be pointed there).
+    with contextlib.ExitStack() as locks:
+        for folder in (out, *(out / sub for sub in PIPELINE_RUNS)):
+            locks.enter_context(exclusive_run(folder))
+        run_pipeline(hand, out, quick=args.quick, seed=args.seed, workers=args.workers or default_workers(),
+                     engine=args.engine)
     print((out / "report.md").read_text(encoding="utf-8"))
     print(f"-> {out}")
     return 0

@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 
 from scoop_gym.cli.common import add_backend_args, add_engine_arg, check_positive, check_positives
+from scoop_gym.runlock import exclusive_run
 
 
 def add_commands(sub) -> None:
@@ -49,8 +50,9 @@ def cmd_collect(args: argparse.Namespace) -> int:
     scoops = args.scoops or ",".join(CATALOGS[hand])
     settings = CollectSettings(hand=hand, scoops=scoops, objects=args.objects, entries_per_object=args.entries,
                                trials=args.trials, augment=args.augment, seed=args.seed, engine=args.engine)
-    n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True, backend=args.backend,
-                address=args.address)
+    with exclusive_run(args.out):  # one writer per dataset folder: two would append every scene twice
+        n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True,
+                    backend=args.backend, address=args.address)
     print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}")
     return 0
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 
 from scoop_gym.cli.common import add_engine_arg, add_solver_args, check_positive, solver_from_args
+from scoop_gym.runlock import exclusive_run
 
 
 def add_commands(sub) -> None:
@@ -79,9 +80,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
         hands = [get_hand(h).name for h in args.hands.split(",") if h.strip()]
         folder = Path(args.out).parent if args.out else Path("runs") / "engines"
-        r = validation.engine_agreement(hands, objects=args.objects, trials=args.engine_trials,
-                                        wall_angles=args.wall_angles, workers=args.workers, progress=True,
-                                        log_dir=folder / "trials")
+        with exclusive_run(folder / "trials"):  # one writer per folder of resumable trial logs
+            r = validation.engine_agreement(hands, objects=args.objects, trials=args.engine_trials,
+                                            wall_angles=args.wall_angles, workers=args.workers, progress=True,
+                                            log_dir=folder / "trials")
         result["engines"] = r
         table = validation.engine_table(r)
         folder.mkdir(parents=True, exist_ok=True)
