@@ -20,6 +20,16 @@ from scoop_gym.objects import ObjectSpec, get_object
 from scoop_gym.sim.bullet import BulletWorld
 from scoop_gym.sim.bullet.hand import build_hand
 
+# The SSG of physics version 4: open fingers 20° from z_H (their capsules reach 101 mm below the palm), closed
+# angles 0.95 / 0.60 / 0.30 rad that bring the free fingertips past OS's face. A hand whose free fingers reach
+# the plate, for the tests of the evaluator's mechanics that the version-5 SSG (fingers that stop short of the
+# plate, open fingers ending above 1A's tip; docs/modelling.md) cannot show. The dynamic checks quoted in
+# these tests were made with it, at version 4.
+REACHING_SSG = dataclasses.replace(get_hand("ssg"), fingers=tuple(
+    dataclasses.replace(f, base_rpy=(0.0, -0.35, 0.0), joints=tuple(
+        dataclasses.replace(j, closed=c, stiffness=None) for j, c in zip(f.joints, (0.95, 0.60, 0.30), strict=True)))
+    for f in get_hand("ssg").fingers))
+
 
 def _aligned(design, wall_angle: float) -> np.ndarray:
     """Design vector of a catalog scoop with the hand turned so the plate is parallel to the wall."""
@@ -109,16 +119,16 @@ def test_turning_the_hand_costs_alignment_and_facing_away_is_infeasible():
 
 
 def test_short_scoop_does_not_fit_beside_a_tall_object_a_long_one_does():
-    # The SSG's open fingers hang ~93 mm below the palm: a 65 mm scoop (1A) ends high beside a
+    # This hand's open fingers hang ~100 mm below the palm: a 65 mm scoop (1A) ends high beside a
     # 120 mm can, as in the dynamic trials' scoop_did_not_fit; a 130 mm plate reaches down.
     can = get_object("pringles_standing")
-    evaluator = TopGraspEvaluator("ssg", can, 0.0)
+    evaluator = TopGraspEvaluator(REACHING_SSG, can, 0.0)
     short = evaluator.evaluate(_aligned(CATALOGS["ssg"]["1A"], 0.0))
     long = evaluator.evaluate(np.array([0.05, 0.0, 0.13, 0.07, 0.0, 0.0]))
     assert long.feasible
     assert long.tip_height < short.tip_height if short.feasible else short.reason == "scoop_did_not_fit"
     box = get_object("large_box")  # 70 mm tall and 160 mm wide: the SSG's fingers land on it
-    assert all(not TopGraspEvaluator("ssg", box, 0.0).evaluate(_aligned(d, 0.0)).feasible
+    assert all(not TopGraspEvaluator(REACHING_SSG, box, 0.0).evaluate(_aligned(d, 0.0)).feasible
                for d in CATALOGS["ssg"].values() if d is not None)
 
 
@@ -166,9 +176,10 @@ def test_thin_objects_can_be_scooped():
     wrench = get_object("adjustable_wrench")  # 6 mm thick, lying flat
     # OS's tip ends 5 mm up (the open fingertips reach the table first): not under the wrench.
     # A 120 mm plate reaches past the fingertips, down to the table.
-    short = [TopGraspEvaluator("ssg", wrench, a).evaluate(_aligned(CATALOGS["ssg"]["OS"], a)) for a in (0.0, 2.0)]
+    short = [TopGraspEvaluator(REACHING_SSG, wrench, a).evaluate(_aligned(CATALOGS["ssg"]["OS"], a))
+             for a in (0.0, 2.0)]
     assert all(r.reason == "scoop_did_not_fit" for r in short)
-    long = [TopGraspEvaluator("ssg", wrench, a).evaluate(np.array([0.05, 0.0, 0.12, 0.07, 0.0, a]))
+    long = [TopGraspEvaluator(REACHING_SSG, wrench, a).evaluate(np.array([0.05, 0.0, 0.12, 0.07, 0.0, a]))
             for a in (0.0, 2.0)]
     assert all(r.feasible and r.tip_height <= max_tip_height(wrench.height) for r in long)
 
@@ -193,21 +204,21 @@ PROBE_DESIGN = np.array([0.05, 0.0, 0.07, 0.07, 0.0, 0.0])  # a 70 mm plate para
 
 
 def test_fingertips_closing_into_the_table_lift_the_wrist_and_close_on_the_object():
-    # OS beside a soup can: the SSG's open fingers lean 20° away from the plate, so closing first swings their
+    # OS beside a soup can: this hand's open fingers lean 20° away from the plate, so closing first swings their
     # tips 5.6 mm lower, into the table the slide ended on. In dynamic trials the wrist rises (the controller
     # yields to the push), the tips slide along the table, and both fingers close on the can (joint angles
     # 0.34 / 0.21 / 0.19 rad) and lift it; the evaluator used to stop them at the first closure step.
     can = get_object("tomato_soup_can")
-    verdict = TopGraspEvaluator("ssg", can, 0.0).evaluate(_aligned(CATALOGS["ssg"]["OS"], 0.0))
+    verdict = TopGraspEvaluator(REACHING_SSG, can, 0.0).evaluate(_aligned(CATALOGS["ssg"]["OS"], 0.0))
     assert verdict.feasible
     assert verdict.rise == pytest.approx(0.0056, abs=5e-4)
     assert 0.0 < verdict.rise <= MAX_RISE
     assert {"left", "right"} <= set(verdict.contact_sources) and verdict.quality > 0.0
-    closed = np.array([j.closed for j in get_hand("ssg").fingers[0].joints])
+    closed = np.array([j.closed for j in REACHING_SSG.fingers[0].joints])
     for q in verdict.finger_angles:  # well past the first closure step (σ = 1/24), short of full closure
         assert np.all(q > 0.15 * closed) and np.all(q < closed)
     # The fingers end on (not in) the table.
-    for chain, q in zip(finger_chains(get_hand("ssg")), verdict.finger_angles, strict=True):
+    for chain, q in zip(finger_chains(REACHING_SSG), verdict.finger_angles, strict=True):
         points, _, radius = chain.phalanx_points(q[None])
         world = points[0] @ _hand_rotation(0.0).T + verdict.hand_position + [0.0, 0.0, verdict.rise]
         assert np.all(world[:, 2] >= radius - 1e-9)
@@ -242,20 +253,20 @@ def test_a_finger_on_the_table_slides_along_it_and_the_wrist_rises_at_most_max_r
 @pytest.mark.parametrize(("depth", "dx", "pressed"), [(0.02, 0.05, True), (0.02, 0.08, False),
                                                      (0.012, 0.05, True), (0.012, 0.07, False)])
 def test_fingers_close_on_the_object_pushed_onto_the_plate(depth, dx, pressed, monkeypatch):
-    # A slab 60 mm tall and wide, `depth` thick, against the wall; a 101 mm plate at δx. The SSG's closed fingers
+    # A slab 60 mm tall and wide, `depth` thick, against the wall; a 101 mm plate at δx. This hand's closed fingers
     # reach 8 mm past OS's face (δx 50 mm): they push the slab onto a plate there, not onto one 20–30 mm
     # farther. Dynamic trials (3 seeds each) agree: 3/3 successes where pressed, 3/3 slips with the fingers
     # fully closed and touching nothing where not.
     slab = ObjectSpec("slab", 0.1, "box", {"size": [depth, 0.06, 0.06]})
     design = np.array([dx, 0.0, 0.101, 0.07, 0.0, 0.0])
-    verdict = TopGraspEvaluator("ssg", slab, 0.0).evaluate(design)
+    verdict = TopGraspEvaluator(REACHING_SSG, slab, 0.0).evaluate(design)
     assert verdict.feasible and "plate" in verdict.contact_sources
     assert (verdict.finger_contacts > 0 and verdict.quality > 0.0) == pressed
     if not pressed:
         assert verdict.quality == 0.0
         # Where the slab stood, before it is pushed, the fingers would have touched it.
         monkeypatch.setattr(TopGraspEvaluator, "squeeze", False)
-        assert TopGraspEvaluator("ssg", slab, 0.0).evaluate(design).finger_contacts >= 2
+        assert TopGraspEvaluator(REACHING_SSG, slab, 0.0).evaluate(design).finger_contacts >= 2
 
 
 def test_a_grasp_without_a_finger_contact_scores_zero_on_every_index():
@@ -275,11 +286,11 @@ def test_a_grasp_without_a_finger_contact_scores_zero_on_every_index():
 def test_force_margin_in_the_evaluator_uses_friction_mass_and_the_drives():
     x = _aligned(CATALOGS["ssg"]["OS"], 0.0)
     can = get_object("drink_can")
-    evaluator = TopGraspEvaluator("ssg", can, 0.0, quality="force_margin")
+    evaluator = TopGraspEvaluator(REACHING_SSG, can, 0.0, quality="force_margin")
     verdict = evaluator.evaluate(x)
     assert verdict.feasible and verdict.finger_contacts >= 2
     ctx = verdict.context
-    spec = get_hand("ssg")
+    spec = REACHING_SSG
     plate = np.array([s == "plate" for s in verdict.contact_sources])
     np.testing.assert_allclose(ctx.mu[plate], spec.scoop_friction * can.friction)
     np.testing.assert_allclose(ctx.mu[~plate], spec.finger_friction * can.friction)
@@ -293,13 +304,13 @@ def test_force_margin_in_the_evaluator_uses_friction_mass_and_the_drives():
     # The same contacts on a heavier can: a smaller margin.
     margins = []
     for mass in (0.05, 0.2, 0.8):
-        heavier = TopGraspEvaluator("ssg", dataclasses.replace(can, mass=mass), 0.0, quality="force_margin")
+        heavier = TopGraspEvaluator(REACHING_SSG, dataclasses.replace(can, mass=mass), 0.0, quality="force_margin")
         result = heavier.evaluate(x)
         np.testing.assert_allclose(result.contact_points, verdict.contact_points)
         margins.append(result.quality)
     assert margins[0] > margins[1] > margins[2] >= 0.0
     # A GII evaluator gives the same margin for the same contacts.
-    gii_evaluator = TopGraspEvaluator("ssg", can, 0.0)
+    gii_evaluator = TopGraspEvaluator(REACHING_SSG, can, 0.0)
     assert gii_evaluator.quality_of(gii_evaluator.evaluate(x), "force_margin") == pytest.approx(verdict.quality)
 
 

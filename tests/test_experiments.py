@@ -86,11 +86,11 @@ def test_pose_for_object_at_puts_the_object_there():
 
 def test_the_softhands_grasp_centre_lies_under_its_fingers():
     # Fingertips and thumb tip meet about 71 mm from {H} toward the fingers, midway across the palm; the SSG's
-    # two fingertips close in front of its palm.
+    # two fingertips close on the finger side, about 65 mm from {H} (physics version 5: they stop short of the plate).
     x, y = grasp_centre(get_hand("softhand"))
     assert -0.080 < x < -0.064 and abs(y) < 0.01  # beyond the finger bases (−64 … −71 mm)
     x, y = grasp_centre(get_hand("ssg"))
-    assert -0.06 < x < 0.02 and abs(y) < 1e-9
+    assert -0.08 < x < 0.0 and abs(y) < 1e-9
 
 
 def test_pose_candidates_put_the_object_anywhere_under_the_open_hand():

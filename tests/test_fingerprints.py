@@ -6,7 +6,7 @@ scripts/rollout_fingerprint.py). Those of physics version 3 (docs/fingerprints/r
 figures measured before version 4, are kept to show that the tolerance below tells physics versions apart; they
 replay at commit 3957bcc, whose drives and SoftHand geometry version 4 changed. Both files say where they were taken
 (``machine``: CPU model with its family and model numbers, Python, the dependency set, which is the lock's):
-rollouts.json on an AMD EPYC of family 25, model 17 with 2 cores, CPython 3.11.7, installed from
+rollouts.json on an AMD EPYC of family 26, model 2 with 2 cores, CPython 3.11.7, installed from
 requirements.lock; rollouts-v3.json on an earlier machine whose CPU reported only "AMD EPYC". Where a file was
 taken the replay must be bit-identical. On another CPU or dependency set, rollouts round differently; the replay
 must then stay within :data:`scoop_gym.validation.FINGERPRINT_TOLERANCE` (a physics change does not) and the drift

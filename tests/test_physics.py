@@ -46,9 +46,10 @@ def test_softhand_large_box_needs_a_scoop():
     assert _rate("softhand", "2C", "large_box") >= 0.6
 
 
-def test_ssg_designed_scoop_beats_original_on_a_mug():
-    """The deeper, offset 1C scoop holds a mug against the wall that the original scoop loses."""
-    assert _rate("ssg", "1C", "coffee_mug") >= _rate("ssg", "OS", "coffee_mug") + 0.4
+def test_ssg_designed_scoop_beats_original_on_a_bowl():
+    """The longer, offset 1C scoop holds a cereal bowl against the wall that the original scoop drops (physics
+    version 5: 5 of 5 against 2 of 5 at wall angle 0.4; over the training table's 20 trials 100 % against 25 %)."""
+    assert _rate("ssg", "1C", "cereal_bowl") >= _rate("ssg", "OS", "cereal_bowl") + 0.4
 
 
 def test_ssg_thin_flat_object_needs_scoop_length():
@@ -58,8 +59,10 @@ def test_ssg_thin_flat_object_needs_scoop_length():
 
 
 def test_an_object_too_deep_for_the_hand_fails_with_a_named_reason():
-    """The 120 mm deep box does not fit between the SSG's fingers and its original scoop."""
-    outcomes = run_trials("ssg", "OS", "large_box", trials=3, seed=0, wall_angles=0.4, workers=1)
+    """A box 200 mm deep does not fit between the SSG's fingers and its original scoop (the open fingers, 58° out,
+    end about 165 mm from the plate; the training set's 120 mm large box fits since physics version 5)."""
+    deep = ObjectSpec("deep_box", 0.3, "box", {"size": [0.20, 0.16, 0.07]})
+    outcomes = run_trials("ssg", "OS", [deep], trials=3, seed=0, wall_angles=0.4, workers=1)
     assert not any(o.success for o in outcomes)
     assert {o.failure_reason for o in outcomes} <= {"scoop_did_not_fit", "slip_during_lift", "dropped"}
 

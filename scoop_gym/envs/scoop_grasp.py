@@ -94,7 +94,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     ``ScoopGraspEnv(max_episode_steps=N)``.
 
     ## Arguments
-    - ``hand``: ``"ssg"`` or ``"softhand"``.
+    - ``hand``: ``"ssg"`` or ``"softhand"``, or a ``HandSpec`` variant of one (``dataclasses.replace`` of it, as
+      the sensitivity study makes).
     - ``scoop``: a catalog name (``"1A"``, ``"OS"``, ``"2B"``, …), a ``ScoopDesign``, a dict of
       its fields (SI), or ``None`` / ``"none"`` for no scoop. Default ``"original"``: the hand's
       original scoop (``OS`` on the SSG, none on the SoftHand).
@@ -102,7 +103,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
       comma-separated list; with several objects one is drawn per reset.
     - ``wall_angle``: γc in rad, or ``None`` to draw it uniformly in [0, 2π) per reset.
     - ``gap``: object-to-wall distance in m, or ``None`` to draw it per reset.
-    - ``randomize``: apply the pose/friction/mass randomization (default True).
+    - ``randomize``: apply the pose/friction/mass randomization (default True), or the ``Randomization`` to
+      draw from.
     - ``render_mode``: ``None``, ``"rgb_array"`` (headless: PyBullet's TinyRenderer, MuJoCo's off-screen renderer)
       or ``"human"`` (PyBullet's GUI; refused on MuJoCo).
     - ``obs_mode``: ``"state"`` or ``"voxel"``.
@@ -141,7 +143,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 40}
 
     def __init__(self, hand: str = "ssg", scoop: Any = "original", object: Any = "cracker_box",
-                 wall_angle: float | None = None, gap: float | None = None, randomize: bool = True,
+                 wall_angle: float | None = None, gap: float | None = None, randomize: bool | Randomization = True,
                  render_mode: str | None = None, obs_mode: str = "state", solver: SolverSettings | None = None,
                  max_episode_steps: int = MAX_EPISODE_STEPS["ScoopGrasp-v0"], criteria: SuccessCriteria | None = None,
                  object_yaw: float | None = None, hand_yaw: float = 0.0, engine: str = DEFAULT_ENGINE):
@@ -165,7 +167,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
         self.render_mode = render_mode
         self.obs_mode = obs_mode
-        self.randomization = Randomization() if randomize else Randomization.none()
+        if isinstance(randomize, Randomization):
+            self.randomization = randomize
+        else:
+            self.randomization = Randomization() if randomize else Randomization.none()
         self.max_episode_steps = int(max_episode_steps)
         self.world = make_world(engine, gui=render_mode == "human", settings=solver)
         self.engine = self.world.engine
@@ -435,10 +440,6 @@ def _speed(velocity) -> float:
 
 
 def _finger_reach(spec) -> float:
-    """Lowest point of the open fingers below the palm (z_H), m."""
-    lowest = 0.0
-    for finger in spec.fingers:
-        R = matrix_from_quaternion(quaternion_from_euler(finger.base_rpy))
-        length = sum(j.length for j in finger.joints)
-        lowest = max(lowest, finger.base[2] + (R @ np.array([0.0, 0.0, length]))[2])
-    return lowest
+    """Lowest point of the open fingers below the palm (z_H), m: their capsules' lowest points."""
+    points, radii = hand_points(spec)
+    return max(0.0, float((points[:, 2] + radii).max()))

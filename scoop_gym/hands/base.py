@@ -158,6 +158,13 @@ class HandSpec:
 
 SCOOP_COLOR = (0.95, 0.55, 0.1, 1.0)
 
+
+def box_inertia(mass: float, size) -> list[float]:
+    """Principal moments (kg·m²) of a solid box of full ``size`` (x, y, z), m: the mass distribution of a palm,
+    plate or phalanx (thickness × width × length) on both engines, whatever the part's collision shape."""
+    x, y, z = size
+    return [mass / 12 * (y * y + z * z), mass / 12 * (x * x + z * z), mass / 12 * (x * x + y * y)]
+
 REFERENCE_STEP = 1.0 / 240.0  # s, the time step the per-step gains are quoted at
 
 

@@ -5,10 +5,17 @@ frame sits at ``base`` with orientation ``base_rpy`` in {H}; every joint turns i
 (link frame), and a phalanx of length ``l`` spans its link's z axis from 0 to ``l``, so the
 next joint sits at ``(0, 0, l)``. ``tests/test_design_evaluator.py`` checks it against
 PyBullet's own link poses.
+
+A phalanx's shape is a capsule on both engines and here (physics version 5): the segment from its joint to
+the next, of radius half the phalanx thickness (the pad's depth), so a closed fingertip reaches one radius past
+the chain's tip. The evaluator sees it as spheres along the segment (:func:`phalanx_fractions`), spaced so
+that their envelope is within :data:`ENVELOPE_TOLERANCE` of the capsule's (``tests/test_hand_geometry.py``
+compares it with both engines' shapes).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +23,17 @@ import numpy as np
 from scoop_gym.hands.base import FingerSpec, HandSpec
 from scoop_gym.sim.transforms import matrix_from_quaternion, quaternion_from_euler
 
-POINTS_PER_PHALANX = 4  # samples along a phalanx's centre line (its ends and two inside)
+ENVELOPE_TOLERANCE = 0.0005
+"""m: how far the spheres' envelope may dip inside the phalanx's capsule between two samples."""
+
+
+def phalanx_fractions(length: float, radius: float) -> np.ndarray:
+    """Where a phalanx's spheres sit along its segment, as fractions of ``length`` (m): both ends and evenly
+    between, spaced at most ``2·√(r² − (r − tol)²)``, so that the spheres of radius ``radius`` (m) cover the
+    capsule to within :data:`ENVELOPE_TOLERANCE`."""
+    dip = min(ENVELOPE_TOLERANCE, radius)
+    spacing = 2.0 * math.sqrt(max(radius * radius - (radius - dip) ** 2, 1e-12))
+    return np.linspace(0.0, 1.0, max(2, math.ceil(length / spacing) + 1))
 
 
 def _axis_rotations(axis: np.ndarray, angles: np.ndarray) -> np.ndarray:
@@ -87,7 +104,7 @@ class FingerChain:
         return origins, rotations
 
     def phalanx_points(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sample points on the phalanx centre lines for joint angles ``q`` (K, n).
+        """Sphere centres along the phalanx segments for joint angles ``q`` (K, n) (:func:`phalanx_fractions`).
 
         Returns:
             ``(points (K, m, 3) in {H}, m; link index (m,); radius (m,), m)``: shapeless links
@@ -95,11 +112,11 @@ class FingerChain:
         """
         origins, rotations = self.link_frames(q)
         links = [j for j in range(self.n_joints) if self.lengths[j] > 0]
-        fractions = np.linspace(0.0, 1.0, POINTS_PER_PHALANX)
-        pts = [origins[:, j, None, :] + fractions[None, :, None] * self.lengths[j] * rotations[:, j, None, :, 2]
-               for j in links]
+        fractions = [phalanx_fractions(self.lengths[j], self.radii[j]) for j in links]
+        pts = [origins[:, j, None, :] + f[None, :, None] * self.lengths[j] * rotations[:, j, None, :, 2]
+               for j, f in zip(links, fractions, strict=True)]
         points = np.concatenate(pts, axis=1)
-        link_index = np.repeat(links, POINTS_PER_PHALANX)
+        link_index = np.concatenate([np.full(len(f), j) for j, f in zip(links, fractions, strict=True)])
         return points, link_index, self.radii[link_index]
 
 

@@ -89,7 +89,7 @@ PHYSICS_V1 = SolverSettings(time_step=1.0 / 240.0, substeps=6, cone_friction=Tru
 """The solver settings of physics version 1 (``--hz 240 --cone-friction``). With version 3's hands they no longer
 reproduce version 1's rollouts; commit 13c5f89 does."""
 
-PHYSICS_VERSION = 4
+PHYSICS_VERSION = 5
 """Version of what a rollout computes: the hands, scene, solver settings, env step, task and scripted controller.
 
 Bump it in the commit that changes any rollout on purpose (``tests/test_fingerprints.py`` fails until new
@@ -109,6 +109,12 @@ History:
        Replays at commit 3957bcc (its fingerprints: docs/fingerprints/rollouts-v3.json).
     4. Damped finger joints (one damping time, 35 ms, at every step) and the scene's settle on the springs;
        the SoftHand's palm, finger bases and thumb from the URDF's palm link, {H} 30 mm from the heel.
+       Replays at commit 17011fc.
+    5. PyBullet's F/T reading sees every contact, friction included (the hand's balance over the last physics
+       step; its contact points miss the friction of pairs with rolling friction); capsule phalanges on both
+       engines, the evaluator's shape (hands/kinematics.py); the SSG without the withdrawn rule that its free
+       fingers close onto the plate: closed angles in proportion to the tendon's moment arms (one spring for
+       the three modules), open fingers tilted 58.4° so that they end above scoop 1A's tip (docs/modelling.md).
 """
 
 

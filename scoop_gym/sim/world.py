@@ -109,9 +109,13 @@ class Hand(ABC):
         (one physics step) after each, the drives set before each: a target that jumped once per control
         step would make the hand accelerate in pulses that the F/T sensor reads as contacts."""
         move, drive = self._move_wrist, self.drive_step
-        for command in self._wrist_path(end, substeps):
+        path = self._wrist_path(end, substeps)
+        last = len(path) - 1
+        for k, command in enumerate(path):
             move(command)
             drive()
+            if k == last:
+                self._before_last_step()
             step()
         self.target = self._target_of(command)
 
@@ -119,15 +123,17 @@ class Hand(ABC):
         """``steps`` physics steps (``step()`` each) with the wrist target and the closure command unchanged,
         the drives set before each (the settle before an episode, the close)."""
         drive = self.drive_step
-        for _ in range(steps):
+        for k in range(steps):
             drive()
+            if k == steps - 1:
+                self._before_last_step()
             step()
 
     # -- the engine's hooks ------------------------------------------------------------------------
     @abstractmethod
     def _wrist_path(self, end, substeps: int):
         """The wrist's ``substeps`` commands from :attr:`target` to ``end``, in the engine's own terms (each
-        ``target + (end − target)·k/substeps``, k = 1…substeps)."""
+        ``target + (end − target)·k/substeps``, k = 1…substeps), as a sequence."""
 
     @abstractmethod
     def _move_wrist(self, command) -> None:
@@ -136,6 +142,10 @@ class Hand(ABC):
     @abstractmethod
     def _target_of(self, command) -> np.ndarray:
         """The wrist target, m (world), that ``command`` stands for."""
+
+    def _before_last_step(self) -> None:  # noqa: B027 (a hook with a default: MuJoCo needs nothing here)
+        """Called before the last physics step of a glide or hold, whose result the env reads next (PyBullet's
+        F/T reading takes the hand's momenta there); nothing by default."""
 
     @abstractmethod
     def _drive_fingers(self, moved: bool) -> None:

@@ -86,7 +86,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     """Run ``trials`` scripted scoop grasps per (scoop, object[, wall angle]).
 
     Args:
-        hand: ``"ssg"`` or ``"softhand"``.
+        hand: ``"ssg"`` or ``"softhand"``, or a ``HandSpec`` variant of one.
         scoops: what ``resolve_scoop_list`` accepts (``"1A,OS,none"``, a catalog JSON path) or a
             list of ``(name, ScoopDesign | None)`` pairs.
         objects: what ``resolve_objects`` accepts (a set or object name, YAML path, list).
@@ -97,7 +97,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
         gap: object-to-wall distance, m (None: randomized).
         workers: processes (None: all cores).
         progress: show a progress bar.
-        randomize: randomize pose, friction and mass.
+        randomize: randomize pose, friction and mass (or the ``Randomization`` to draw from).
         solver: :class:`scoop_gym.sim.settings.SolverSettings` or None.
         log: a JSONL file of finished trials. Each trial is appended (and synced) as it ends;
             trials already in the file are not run again, so a killed run resumes where it
@@ -113,14 +113,15 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
         One :class:`TrialOutcome` per trial, ordered by scoop, object, angle, trial.
     """
     from scoop_gym.design import resolve_scoop_list
-    from scoop_gym.hands import get_hand
+    from scoop_gym.hands import HandSpec, get_hand
     from scoop_gym.objects import resolve_objects
 
-    hand = get_hand(hand).name
+    spec = get_hand(hand)
+    hand = spec if isinstance(hand, HandSpec) else spec.name  # a variant stays one; a name is made canonical
     engine = check_engine(engine)
     if trials < 1:
         raise ValueError(f"trials must be >= 1, got {trials}")
-    scoop_list = resolve_scoop_list(hand, scoops) if isinstance(scoops, str) else list(scoops)
+    scoop_list = resolve_scoop_list(spec.name, scoops) if isinstance(scoops, str) else list(scoops)
     object_list = resolve_objects(objects)
     if wall_angles is None or isinstance(wall_angles, (int, float)):
         angle_list = [wall_angles]
@@ -132,7 +133,7 @@ def run_trials(hand: str, scoops, objects, trials: int = 10, seed: int = 0, wall
     specs = [TrialSpec(hand, name, design, obj, seed + k, angle, gap, randomize, solver, object_yaw, engine=engine)
              for name, design in scoop_list for obj in object_list for angle in angle_list
              for k in range(trials)]
-    run = {"workers": workers, "progress": progress, "desc": f"{hand} trials", "backend": backend,
+    run = {"workers": workers, "progress": progress, "desc": f"{spec.name} trials", "backend": backend,
            "address": address}
     if log is None:
         return run_specs(specs, **run)

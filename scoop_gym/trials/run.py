@@ -7,12 +7,12 @@ from scoop_gym.design import ScoopDesign
 from scoop_gym.objects import ObjectSpec
 from scoop_gym.rollout import run_episode
 from scoop_gym.sim import DEFAULT_ENGINE
-from scoop_gym.trials.spec import TrialOutcome, TrialSpec
+from scoop_gym.trials.spec import TrialOutcome, TrialSpec, hand_name
 
 _WORKER_ENVS: dict = {}
 
 
-def _env_for(hand: str, solver, randomize: bool, wall_contact: bool = True, engine: str = DEFAULT_ENGINE):
+def _env_for(hand, solver, randomize, wall_contact: bool = True, engine: str = DEFAULT_ENGINE):
     """One env per (hand, solver, randomize, wall-contact rule, engine) per process, reused across trials via
     reset options."""
     from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
@@ -46,12 +46,13 @@ def run_one(spec: TrialSpec) -> TrialOutcome:
         center_w = layout.to_wall(layout.object_position)
         if wall_clearance(env.hand_spec, pose, center_w, layout.object_height) < 0.0:
             # The pose puts the open hand into the wall in this scene: not a pose the arm could take.
-            return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
-                                float(info["gap"]), False, "hand_in_wall", 0, info["phase"], spec.engine)
+            return TrialOutcome(hand_name(spec.hand), spec.scoop_name, spec.obj.name, spec.seed,
+                                float(info["wall_angle"]), float(info["gap"]), False, "hand_in_wall", 0, info["phase"],
+                                spec.engine)
         controller = PoseGraspController(env.control_dt, pose.target_w(center_w, layout.object_height))
     end = run_episode(env, controller, start=(obs, info))
     info = end.info
-    return TrialOutcome(spec.hand, spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
+    return TrialOutcome(hand_name(spec.hand), spec.scoop_name, spec.obj.name, spec.seed, float(info["wall_angle"]),
                         float(info["gap"]), end.success, info["failure_reason"], end.steps, info["phase"],
                         spec.engine)
 

@@ -19,9 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from scoop_gym.design.scoop import ScoopDesign
-from scoop_gym.hands.base import REFERENCE_STEP, SCOOP_COLOR, HandSpec, finger_gain_for, gain_for
+from scoop_gym.hands.base import REFERENCE_STEP, SCOOP_COLOR, HandSpec, box_inertia, finger_gain_for, gain_for
 from scoop_gym.hands.wrist import WRIST_ERP, WRIST_MAX_FORCE
 from scoop_gym.sim.bullet.client import BulletClient, pybullet
+from scoop_gym.sim.settings import GRAVITY
+from scoop_gym.sim.transforms import matrix_from_quaternion
 from scoop_gym.sim.world import Hand
 
 
@@ -55,6 +57,16 @@ class HandBody:
     mass: float
     hinge_gain: float
     finger_gain: float
+
+
+def _capsule(pb, radius, length, color):
+    """A phalanx: a capsule of ``radius`` (m) on the segment from its joint to ``length`` (m) along the link's
+    z axis (hands/kinematics.py, the evaluator's shape too)."""
+    offset = [0.0, 0.0, length / 2]
+    col = pb.createCollisionShape(pybullet.GEOM_CAPSULE, radius=radius, height=length, collisionFramePosition=offset)
+    vis = pb.createVisualShape(pybullet.GEOM_CAPSULE, radius=radius, length=length, visualFramePosition=offset,
+                               rgbaColor=color)
+    return col, vis
 
 
 def _box(pb, half, offset=(0.0, 0.0, 0.0), color=None):
@@ -116,8 +128,7 @@ def build_hand(pb: BulletClient, spec: HandSpec, scoop: ScoopDesign | None, posi
         orn = pybullet.getQuaternionFromEuler(finger.base_rpy)
         for j in finger.joints:
             if j.length > 0:
-                col, vis = _box(pb, [j.thickness / 2, j.width / 2, j.length / 2], (0.0, 0.0, j.length / 2),
-                                spec.color)
+                col, vis = _capsule(pb, j.thickness / 2, j.length, spec.color)
             else:
                 col, vis = -1, -1
             idx = add_link(j.mass, col, vis, pos, orn, [0.0, 0.0, j.length / 2], parent,
@@ -152,12 +163,16 @@ def build_hand(pb: BulletClient, spec: HandSpec, scoop: ScoopDesign | None, posi
         linkJointTypes=types,
         linkJointAxis=axes,
     )
-    # Explicit inertias would need createMultiBody's box-derived defaults overridden per link;
-    # PyBullet derives them from the collision boxes, which is what we want. Abduction links
-    # have no shape: give them a tiny inertia so the solver stays well conditioned.
+    # A phalanx's inertia is that of its box (thickness × width × length), as on MuJoCo: PyBullet would derive one
+    # from the capsule. The scoop plate's is its box's, derived. Abduction links have no shape: a tiny inertia
+    # keeps the solver well conditioned.
+    finger_specs = iter([j for f in spec.fingers for j in f.joints])
     for link, col in enumerate(cols):
-        if col == -1:
-            pb.changeDynamics(body, link, localInertiaDiagonal=[2e-6, 2e-6, 2e-6])
+        if scoop_link is not None and link == scoop_link:
+            continue
+        j = next(finger_specs)
+        inertia = box_inertia(j.mass, (j.thickness, j.width, j.length)) if col != -1 else [2e-6, 2e-6, 2e-6]
+        pb.changeDynamics(body, link, localInertiaDiagonal=inertia)
     # Soft pads touch over a patch, not a point (a soft-finger contact). A Hertzian patch of
     # radius a resists twisting with up to (3π/16)·μ·a·N and rolling with loss·a·N; PyBullet
     # combines a pair's lengths as r_hand·μ_object + μ_hand·r_object (objects carry r = 0), so
@@ -233,6 +248,17 @@ def set_drives(pb: BulletClient, hand: HandBody, sigma: float) -> None:
     )
 
 
+def _momenta(positions, orientations, velocities, angular_velocities, masses, inertias, origin):
+    """Linear momentum (kg·m/s) and angular momentum about ``origin`` (kg·m²/s) of rigid parts, world: each part's
+    centre of mass, inertial-frame orientation (xyzw), velocities, mass and principal inertia, stacked."""
+    linear = masses[:, None] * velocities
+    angular = np.cross(positions - origin, linear).sum(axis=0)
+    for q, inertia, omega in zip(orientations, inertias, angular_velocities, strict=True):
+        R = matrix_from_quaternion(q)
+        angular = angular + R @ (inertia * (R.T @ omega))
+    return linear.sum(axis=0), angular
+
+
 class BulletHand(Hand):
     """One hand with its scoop, mounted on a floating wrist, in one PyBullet world.
 
@@ -280,6 +306,14 @@ class BulletHand(Hand):
         self._closed = self.body.closed_angles.tolist()
         self._springs = self.body.stiffness.tolist()
         self._n_active = len(self._active_joints)
+        # For the F/T reading's balance (wrench): every part's mass and principal inertia, and the queries.
+        links = list(range(pb.getNumJoints(self.id)))
+        dynamics = [pb.getDynamicsInfo(self.id, link) for link in [-1, *links]]
+        self._masses = np.array([d[0] for d in dynamics])
+        self._inertias = np.array([d[2] for d in dynamics])
+        self._link_states = bind(pybullet.getLinkStates, self.id, links, computeLinkVelocity=1)
+        self._constraint_state = bind(pybullet.getConstraintState, self.constraint)
+        self._momentum_before = None
 
     # -- the hooks of Hand ---------------------------------------------------------------------------
     def _wrist_path(self, end, substeps: int):
@@ -287,9 +321,7 @@ class BulletHand(Hand):
         # overhead.
         start = self.target.tolist()
         delta = [e - s for e, s in zip(np.asarray(end, dtype=float).tolist(), start, strict=True)]
-        for k in range(1, substeps + 1):
-            f = k / substeps
-            yield [s + d * f for s, d in zip(start, delta, strict=True)]
+        return [[s + d * (k / substeps) for s, d in zip(start, delta, strict=True)] for k in range(1, substeps + 1)]
 
     def _move_wrist(self, command) -> None:
         self._change_constraint(command, self.orientation, maxForce=WRIST_MAX_FORCE, erp=self._erp)
@@ -311,8 +343,16 @@ class BulletHand(Hand):
         self._move_wrist(self.target.tolist())
 
     # -- readings -------------------------------------------------------------------------------
-    def wrench(self, contacts=None, origin=None) -> np.ndarray:
-        """External wrench on the hand: force (N) and torque about {H}'s origin (N·m), world axes.
+    def contact_point_wrench(self, contacts=None, origin=None) -> np.ndarray:
+        """The sum of the forces PyBullet reports at the hand's contact points: force (N) and torque about {H}'s
+        origin (N·m), world axes.
+
+        Not the F/T reading (:meth:`wrench`): PyBullet reports no lateral friction for a contact that also
+        carries rolling or spinning friction (every pad on the object, the object on the table), though it
+        applies it; this sum misses those friction forces. Nor is the sign of the reported friction directions
+        reliable: on the plate sliding down the wall they point down, as if the friction pushed the hand along
+        (they follow Bullet's own order of the pair's bodies, which ``bodyA`` does not fix). The normal forces
+        are right.
 
         Args:
             contacts: this step's ``getContactPoints(bodyA=hand)``, if already queried.
@@ -326,8 +366,7 @@ class BulletHand(Hand):
             origin = self._base_pose()[0]
         else:
             origin = np.asarray(origin).tolist()
-        # Normal on B points from B to A and pushes the hand away; PyBullet reports the
-        # friction directions so that they act on A as given (checked by sliding on the table).
+        # Normal on B points from B to A and pushes the hand away; the friction as PyBullet reports it.
         # Scalar arithmetic, contact by contact: the operations (and the row-by-row sums) numpy
         # did on the stacked contacts, at a third of the cost for the usual 5-20 contacts.
         ox, oy, oz = origin
@@ -350,6 +389,53 @@ class BulletHand(Hand):
                 sums[4] += ty
                 sums[5] += tz
         return np.array(sums)
+
+    def wrench(self, contacts=None, origin=None) -> np.ndarray:
+        """The wrist F/T reading: the external wrench on the hand through all its contacts, normal and friction
+        forces alike: force (N) and torque about {H}'s origin (N·m), world axes (MuJoCo's reading).
+
+        From the hand's balance over the last physics step (Newton–Euler over the palm and every link): what
+        the contacts applied is the change of the hand's momentum less what gravity and the wrist constraint
+        applied. The constraint's force is the one PyBullet applied in that step; the momenta are taken just
+        before it (:meth:`_before_last_step`) and now. Zero when the hand touches nothing (a contact-only
+        reading, as a gravity-compensated sensor's in quasi-static motion).
+
+        Args:
+            contacts: this step's ``getContactPoints(bodyA=hand)``, if already queried (only whether there
+                are any is used).
+            origin: this step's {H} origin (m, world), if already queried.
+        """
+        if contacts is None:
+            contacts = self._contacts()
+        if not contacts or self._momentum_before is None:
+            return np.zeros(6)
+        origin = np.asarray(self._base_pose()[0] if origin is None else origin, dtype=float)
+        dt = self.world.settings.time_step
+        linear_before, angular_before = _momenta(*self._momentum_before, self._masses, self._inertias, origin)
+        parts = self._parts()
+        linear, angular = _momenta(*parts, self._masses, self._inertias, origin)
+        gravity = np.array([0.0, 0.0, -GRAVITY])
+        weights = self._masses[:, None] * gravity  # N, per part
+        constraint = self._constraint_state()
+        force = (linear - linear_before) / dt - np.asarray(constraint[:3]) - weights.sum(axis=0)
+        # The constraint acts at the base's centre of mass, {H}'s origin: only its pure torque has a moment.
+        # getConstraintState gives the force on the hand but the torque with the other sign (measured: a hand
+        # hanging still reads the torque of its own weight, not its opposite): the torque on the hand is −τ.
+        torque = (angular - angular_before) / dt + np.asarray(constraint[3:]) \
+            - np.cross(parts[0] - origin, weights).sum(axis=0)
+        return np.concatenate([force, torque])
+
+    def _before_last_step(self) -> None:
+        self._momentum_before = self._parts()
+
+    def _parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The palm's and every link's centre of mass (m), inertial-frame orientation (xyzw), linear (m/s) and
+        angular (rad/s) velocity, world, stacked palm first."""
+        position, orientation = self._base_pose()
+        linear, angular = self._base_velocity()
+        links = self._link_states()
+        return (np.array([position, *(s[0] for s in links)]), np.array([orientation, *(s[1] for s in links)]),
+                np.array([linear, *(s[6] for s in links)]), np.array([angular, *(s[7] for s in links)]))
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         """{H} origin (m) and orientation (xyzw) in the world."""

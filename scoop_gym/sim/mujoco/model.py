@@ -27,7 +27,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from scoop_gym.hands.base import REFERENCE_STEP, SCOOP_COLOR, HandSpec
+from scoop_gym.hands.base import REFERENCE_STEP, SCOOP_COLOR, HandSpec, box_inertia
 from scoop_gym.sim.mujoco.contacts import FRICTION_IMPRATIO, Surface
 from scoop_gym.sim.settings import GRAVITY, SolverSettings
 from scoop_gym.sim.transforms import quaternion_from_euler
@@ -47,12 +47,6 @@ def wxyz(q_xyzw) -> list[float]:
 def rate_of(gain: float) -> float:
     """The per-second rate, 1/s, of a per-step gain quoted at 240 Hz (``hands.base.gain_for``'s rule)."""
     return -math.log(1.0 - gain) / REFERENCE_STEP
-
-
-def box_inertia(mass: float, size) -> list[float]:
-    """Principal moments of a solid box of full ``size`` (m), kg·m² — what PyBullet derives from its shape."""
-    x, y, z = size
-    return [mass / 12 * (y * y + z * z), mass / 12 * (x * x + z * z), mass / 12 * (x * x + y * y)]
 
 
 def new_spec(settings: SolverSettings) -> mujoco.MjSpec:
@@ -307,9 +301,9 @@ def add_hand(spec: mujoco.MjSpec, hand: HandSpec, scoop, position, orientation) 
             joint = body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(j.axis),
                                    range=[j.lower, j.upper], damping=j.spring * hand.joint_damping_time)
             joint.solref_limit = [2.0 * spec.option.timestep, 1.0]
-            if j.length > 0:
-                geom = body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
-                                     size=[j.thickness / 2, j.width / 2, j.length / 2], pos=[0.0, 0.0, j.length / 2],
+            if j.length > 0:  # a capsule from the joint to the next, radius half the thickness (hands/kinematics.py)
+                geom = body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                     size=[j.thickness / 2, j.length / 2, 0.0], pos=[0.0, 0.0, j.length / 2],
                                      rgba=rgba)
                 _no_collision(geom)
                 out.surfaces.append(Surface(name, "hand", **pad))

@@ -167,7 +167,7 @@ class MujocoWorld(World):
             owner[gid] = OWNERS.index(s.owner)
             plate[gid] = s.plate
         self._owner, self._owner_list, self._plate_list = owner, owner.tolist(), plate
-        self._object = m.body("object").id
+        self._object = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")  # −1: a hand alone, no scene
         # The hand's bodies (the wrist's carriers too, which touch nothing), for the wrench; none before the hand.
         root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "wrist_x")
         self._hand_root = root
