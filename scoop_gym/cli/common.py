@@ -38,13 +38,16 @@ def add_backend_args(p: argparse.ArgumentParser) -> None:
                         "a local Ray instance with --workers CPUs")
 
 
-def add_engine_arg(p: argparse.ArgumentParser, what: str) -> None:
-    """``--engine``: the physics engine of ``what`` (scoop_gym.sim.ENGINES; PyBullet by default)."""
+def add_engine_arg(p: argparse.ArgumentParser, what: str, default: str | None = "") -> None:
+    """``--engine``: the physics engine of ``what`` (scoop_gym.sim.ENGINES; PyBullet by default, or ``default``;
+    None leaves it to the command)."""
     from scoop_gym.sim import DEFAULT_ENGINE, ENGINES
 
-    p.add_argument("--engine", default=DEFAULT_ENGINE, choices=ENGINES,
+    default = DEFAULT_ENGINE if default == "" else default
+    shown = f" (default: {default})" if default else ""
+    p.add_argument("--engine", default=default, choices=ENGINES,
                    help=f"physics engine of {what}: pybullet (the design card's) or mujoco (the mujoco extra: "
-                        f"pip install 'scoop_gym[mujoco]') (default: {DEFAULT_ENGINE})")
+                        f"pip install 'scoop_gym[mujoco]'){shown}")
 
 
 def add_solver_args(p: argparse.ArgumentParser, what: str) -> None:

@@ -18,7 +18,11 @@ def add_commands(sub) -> None:
                    help="comma list of: solver, memory, determinism (replays docs/fingerprints/rollouts.json: "
                         "bit for bit where it was recorded, within a tolerance elsewhere), engines (the "
                         "training set x every catalog scoop and none x 4 wall angles x --trials seeds on both "
-                        "engines: agreement per cell, a table and a plot)")
+                        "engines: agreement per cell, a table and a plot), sensitivity (every stated parameter of "
+                        "docs/modelling.md at its low, default and high settings: the headline conclusions with "
+                        "their intervals, labels, tornado plots and a page; resumes; needs --out)")
+    p.add_argument("--quick", action="store_true",
+                   help="with --what sensitivity: tiny budgets (a few minutes on 2 cores), for the tests")
     p.add_argument("--fingerprints", default=None,
                    help="with --what determinism: recorded fingerprints (default: the checkout's)")
     p.add_argument("--trials", type=int, default=1, help="seeds per condition in the solver study")
@@ -27,7 +31,7 @@ def add_commands(sub) -> None:
     p.add_argument("--wall-angles", type=int, default=4,
                    help="with --what engines: wall angles per cell, evenly spaced from 0 (default: 4)")
     add_solver_args(p, "the settings under test")
-    add_engine_arg(p, "the solver study")
+    add_engine_arg(p, "the solver study and the sensitivity study (default there: mujoco)", default=None)
     p.add_argument("--hands", default="ssg,softhand", help="with --what engines: comma list of hands")
     p.add_argument("--objects", default="training",
                    help="with --what engines: set name, object names or YAML (default: training)")
@@ -42,9 +46,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from scoop_gym.atomic import atomic_write_json
 
     what = {w.strip() for w in args.what.split(",") if w.strip()}
-    unknown = what - {"solver", "memory", "determinism", "engines"}
+    unknown = what - {"solver", "memory", "determinism", "engines", "sensitivity"}
     if unknown:
-        raise ValueError(f"--what takes solver, memory, determinism and/or engines, got {sorted(unknown)}")
+        raise ValueError(f"--what takes solver, memory, determinism, engines and/or sensitivity, got {sorted(unknown)}")
+    if "sensitivity" in what and not args.out:
+        raise ValueError("--what sensitivity needs --out FILE.json (its resumable log and plots go beside it)")
+    engine = args.engine or "pybullet"
     check_positive("--trials", args.trials)
     check_positive("--engine-trials", args.engine_trials)
     check_positive("--wall-angles", args.wall_angles)
@@ -52,9 +59,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     if "solver" in what:
         settings = solver_from_args(args)
         r = validation.solver_agreement(settings, trials=args.trials, workers=args.workers, progress=True,
-                                        engine=args.engine)
+                                        engine=engine)
         result["solver"] = r
-        print(f"solver ({args.engine}, {settings.label_on(args.engine)}): {r['trials']} trials, agreement "
+        print(f"solver ({engine}, {settings.label_on(engine)}): {r['trials']} trials, agreement "
               f"{100 * r['agreement']:.1f}% with the 4x finer step ({r['successes']} vs {r['reference_successes']} "
               f"successes; {r['seconds']:.0f} s vs {r['reference_seconds']:.0f} s)")
     if "memory" in what:
@@ -96,6 +103,24 @@ def cmd_validate(args: argparse.Namespace) -> int:
         if args.wall_angles > 1:
             print("the same outcome at every wall angle: " + ", ".join(
                 f"{e} {100 * v:.1f} % of seeds" for e, v in r["angle_consistency"].items()))
+    if "sensitivity" in what:
+        from pathlib import Path
+
+        from scoop_gym.agents.sensitivity import run_study
+        from scoop_gym.trials import default_workers
+
+        out = Path(args.out)
+        # Alone, the study writes --out itself; with other checks, a file of its own beside it.
+        study = out if what == {"sensitivity"} else out.with_name(out.stem + "-sensitivity.json")
+        with exclusive_run(study, folder=False):
+            r = run_study(study, quick=args.quick, engine=args.engine or "mujoco",
+                          workers=args.workers or default_workers(), progress=True)
+        for name, lab in r["labels"].items():
+            on = f" on {', '.join(lab['on'])}" if lab["on"] else ""
+            print(f"{name}: {lab['label']}{on} (default {lab['default']})")
+        print(f"sensitivity: {len(r['rows'])} rows in {r['seconds']:.0f} s -> {study}, {study.with_suffix('.md')}")
+        if what == {"sensitivity"}:
+            return 0
     if args.out:
         atomic_write_json(args.out, result)
         print(f"-> {args.out}")
