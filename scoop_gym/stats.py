@@ -78,3 +78,18 @@ def format_table(rows: Sequence[dict]) -> str:
             lines.append(f"{s:<{first}} " + " ".join(cells) + f" {mean:>{col}.0%}")
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
+
+
+def markdown_table(rows: Sequence[dict]) -> str:
+    """Success rates of :func:`summarize` rows as a Markdown scoop × object table with a per-scoop mean (trials
+    pooled), one hand: how docs/results.md shows them, rendered from the rows ``evaluate`` writes."""
+    scoops = list(dict.fromkeys(r["scoop"] for r in rows))
+    objects = list(dict.fromkeys(r["object"] for r in rows))
+    cell = {(r["scoop"], r["object"]): r for r in rows}
+    lines = ["| scoop | " + " | ".join(objects) + " | **mean** |", "|---" * (len(objects) + 2) + "|"]
+    for s in scoops:
+        mine = [cell[(s, o)] for o in objects if (s, o) in cell]
+        mean = sum(r["successes"] for r in mine) / sum(r["trials"] for r in mine)
+        cells = [f"{100 * cell[(s, o)]['success_rate']:.0f}%" if (s, o) in cell else "–" for o in objects]
+        lines.append(f"| {s} | " + " | ".join(cells) + f" | **{100 * mean:.0f}%** |")
+    return "\n".join(lines)

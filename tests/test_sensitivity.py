@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 from scoop_gym.agents.sensitivity import CONCLUSIONS, PARAMETERS, parameter
-from scoop_gym.agents.sensitivity.report import render
+from scoop_gym.agents.sensitivity.report import page, render
 
 from scoop_gym.hands import HANDS
 from scoop_gym.scene.scene import Randomization
@@ -80,12 +80,12 @@ def test_the_quick_study_covers_every_parameter_and_conclusion_with_intervals_an
 def test_the_page_is_the_results_file_rendered(quick_study):
     out, _ = quick_study
     result = json.loads(out.read_text())
-    assert out.with_suffix(".md").read_text() == render(result)
-    page = render(result)
+    assert out.with_suffix(".md").read_text() == page(result)
+    text = render(result)
     for p in PARAMETERS:
-        assert f"`{p.name}`" in page
+        assert f"`{p.name}`" in text
     for lab in result["labels"].values():
-        assert lab["label"] in page
+        assert lab["label"] in text
 
 
 def test_a_rerun_resumes_without_measuring_again(quick_study, monkeypatch):

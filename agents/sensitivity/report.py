@@ -76,6 +76,57 @@ def tornado_plots(result: dict, out: str | Path) -> dict[str, str]:
 COUNT_LIKE = ("ssg_k", "softhand_k")
 
 
+FLAT_DROP = 0.01
+"""An objective drop below this (median over the optima, for ±10 % of a parameter's range) makes a direction flat."""
+DYNAMIC_CHANGE = 0.15
+"""A mean |change| of dynamic success at least this (15 points) means dynamics constrains that direction."""
+
+
+def findings(result: dict) -> list[str]:
+    """What the study says, in sentences computed from the results file: each conclusion's label, the K BIC keeps
+    and what changes it, and the objective's flat directions with dynamics' verdict on each."""
+    out = []
+    labels, defaults = result["labels"], result["defaults"]
+    for name, meta in result["conclusions"].items():
+        lab = labels.get(name)
+        if lab is None:
+            continue
+        base = defaults[name]
+        value = f"{_fmt(name, base.get('value'))}{_interval(name, base)}"
+        if lab["label"] == "robust":
+            out.append(f"{meta['what']}: {value} at the defaults, and **robust**: it holds at every setting tried.")
+        elif lab["label"] == "depends":
+            moves = "; ".join(f"`{b['parameter']}` = {b['value']:g} gives {_fmt(name, b['estimate'])}"
+                              f"{_interval(name, b)}" for b in lab["breaks"])
+            out.append(f"{meta['what']}: {value} at the defaults; it **depends on** "
+                       f"{', '.join(f'`{p}`' for p in lab['on'])} ({moves}).")
+        else:
+            clears = (" It clears zero at: " + ", ".join(f"`{b['parameter']}` = {b['value']:g}" for b in lab["breaks"])
+                      + ".") if lab["breaks"] else ""
+            out.append(f"{meta['what']}: {value} at the defaults, **inconclusive** (the interval includes "
+                       f"zero).{clears}")
+    for hand, flat in result.get("flat_directions", {}).items():
+        rows = flat["parameters"]
+        flat_dirs = [p for p, v in rows.items() if v["objective_drop_median"] is not None
+                     and v["objective_drop_median"] < FLAT_DROP]
+        if not flat_dirs:
+            out.append(f"{hand}: no design parameter is flat for the objective around the GA's optima "
+                       f"(each ±10 % move drops it by {FLAT_DROP:g} or more, median).")
+            continue
+        blind = [p for p in flat_dirs if (rows[p].get("success_change_mean_abs") or 0.0) >= DYNAMIC_CHANGE]
+        truth = [p for p in flat_dirs if p not in blind]
+        sentence = (f"{hand}: the objective is flat (median drop under {FLAT_DROP:g} for a ±10 % move) along "
+                    f"{', '.join(flat_dirs)} around the GA's optima ({flat['pairs']} pairs).")
+        if blind:
+            sentence += (f" Dynamics does constrain {', '.join(blind)} there (mean |change| of success "
+                         f"{DYNAMIC_CHANGE:.0%} or more): a blind spot of the objective.")
+        if truth:
+            sentence += (f" Along {', '.join(truth)} dynamics does not move either (under {DYNAMIC_CHANGE:.0%}): "
+                         "the hand's truth, not the objective's blind spot.")
+        out.append(sentence)
+    return out
+
+
 def render(result: dict, command: str | None = None, images: str = "") -> str:
     """The Markdown page of a results file: protocol, each conclusion's label, value and settings, the tornado
     plots (under ``images``), the flat directions."""
@@ -110,6 +161,7 @@ def render(result: dict, command: str | None = None, images: str = "") -> str:
                 "inconclusive": "**inconclusive**" + (" (clears at: " + ", ".join(f"`{p}`" for p in lab["on"]) + ")"
                                                       if lab["on"] else "")}[lab["label"]]
         lines.append(f"| {meta['what']} | {_fmt(name, base.get('value'))}{_interval(name, base)} | {word} |")
+    lines += ["", "## Findings", ""] + [f"- {f}" for f in findings(result)]
     lines += ["", "## Each conclusion over the settings", ""]
     for name, meta in result["conclusions"].items():
         rows = [r for r in result["rows"] if r["conclusion"] == name]
@@ -145,3 +197,27 @@ def render(result: dict, command: str | None = None, images: str = "") -> str:
         lines.append(f"| `{p['name']}` | {', '.join(p['hands'])} | {p['unit']} | {p['default']:g} | "
                      f"{', '.join(f'{v:g}' for v in p['values'])} | {p['reason']} |")
     return "\n".join(lines) + "\n"
+
+
+def page(result: dict, agreement: dict | None = None, command: str | None = None, images: str = "") -> str:
+    """The whole page (docs/sensitivity.md): what the study is, the engine it ran on with the engines' agreement
+    (``agreement``: the results of ``validate --what engines``, or None), then :func:`render`."""
+    engine = result["engine"]
+    why = ""
+    if agreement is not None:
+        why = (f" The engines agree within {100 * agreement['tolerance']:.0f} points on "
+               f"{100 * agreement['agreement']:.1f} % of the (object, scoop) cells and end "
+               f"{100 * agreement['trial_agreement']:.1f} % of the trials alike at physics version "
+               f"{agreement.get('physics_version', result['physics_version'])} (docs/engines.md), so the study runs "
+               f"on MuJoCo, 4–5 times faster; `--engine pybullet` runs it on PyBullet.")
+    head = [
+        "# Sensitivity of the conclusions to the stated parameters",
+        "",
+        "No source gives some of the model's parameters (docs/modelling.md, \"Stated values and their plausible "
+        "ranges\"): the SSG's finger geometry, open posture, closed angles and tendon, the SoftHand's {H} and drive "
+        "torque, both hands' closure and damping times, pad friction and contact radius, the scoop hinge, and the "
+        "scene's randomization. This study varies each, one at a time, over its plausible range and re-measures the "
+        f"project's headline conclusions at every setting, on {engine}.{why}",
+        "",
+    ]
+    return "\n".join(head) + render(result, command, images)

@@ -138,11 +138,11 @@ def run_study(out: str | os.PathLike, quick: bool = False, engine: str = "mujoco
                                                                   default_variant.randomization, engine, workers)
     from scoop_gym.atomic import atomic_write_json
 
-    from .report import render, tornado_plots
+    from .report import page, tornado_plots
 
     result["plots"] = tornado_plots(result, out)
     atomic_write_json(out, result)
-    out.with_suffix(".md").write_text(render(result), encoding="utf-8")
+    out.with_suffix(".md").write_text(page(result), encoding="utf-8")
     return result
 
 
