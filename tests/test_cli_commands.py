@@ -20,7 +20,7 @@ from scoop_gym.cli import build_parser, main
 
 RECORDED = json.loads((Path(__file__).with_name("cli_flags.json")).read_text())
 COMMANDS = ("evaluate", "design", "cluster", "fidelity", "collect", "train-selector", "select", "evaluate-selector",
-            "experiment", "pipeline", "demo", "export-stl", "bench", "validate", "train", "eval")
+            "experiment", "pipeline", "demo", "export-stl", "bench", "validate", "train", "eval", "leaderboard")
 
 
 def _parsed(argv: list[str], recorded: dict) -> dict:

@@ -15,9 +15,12 @@ Subcommands (``scoop-gym <command> --help`` lists each one's options), by module
 * :mod:`~scoop_gym.cli.demo` — ``demo``: one rendered trial, PNG frames and an animated GIF.
 * :mod:`~scoop_gym.cli.export` — ``export-stl``: a print-ready STL of a catalog scoop.
 * :mod:`~scoop_gym.cli.bench` — ``bench``: throughput figures for this machine (SPEC §6).
-* :mod:`~scoop_gym.cli.validate` — ``validate``: outcome agreement with a finer physics step, memory over resets.
+* :mod:`~scoop_gym.cli.validate` — ``validate``: outcome agreement with a finer physics step and between the
+  engines, memory over resets, determinism, and the sensitivity study of the stated parameters.
 * :mod:`~scoop_gym.cli.rl` — ``train``: a stable-baselines3 agent (PPO, SAC) into a run folder; ``eval``: a
   run or a reference policy on fresh episodes, success with a Wilson interval.
+* :mod:`~scoop_gym.cli.leaderboard` — ``leaderboard``: the learning benchmark's manifest (three tracks, both hands,
+  seeds), resumably, into results, learning curves and a rendered page.
 
 Each module parses its own arguments and calls the library; this one only dispatches. Bad names and values
 exit with status 2 and one line ``scoop-gym: error: ...`` on stderr; so does a command whose run folder or
@@ -30,11 +33,11 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from scoop_gym.cli import bench, demo, design, evaluate, experiments, export, rl, selector, validate
+from scoop_gym.cli import bench, demo, design, evaluate, experiments, export, leaderboard, rl, selector, validate
 from scoop_gym.cli.common import EXIT_USAGE, PROG
 from scoop_gym.runlock import RunLockedError
 
-COMMAND_GROUPS = (evaluate, design, selector, experiments, demo, export, bench, validate, rl)
+COMMAND_GROUPS = (evaluate, design, selector, experiments, demo, export, bench, validate, rl, leaderboard)
 """The modules whose ``add_commands(subparsers)`` register the subcommands, in ``--help`` order."""
 
 

@@ -1,0 +1,152 @@
+"""The ``design`` track: each method designs a scoop for every held-out object–wall pair, and the design's
+**dynamic** success is measured there.
+
+Pairs come from :func:`scoop_gym.agents.design.runner.make_pairs` (each object of the ``pairs`` set × its
+``orientations`` wall angles, seeded with the protocol's ``eval_seed``), the same for every method. A design's
+score on a pair is the success rate of ``trials`` scripted ``ScoopGrasp-v0`` trials on the unit's engine
+(:func:`scoop_gym.trials.pair_success_rate`, seeds ``eval_seed · 100000 + 1000 · pair + k``: the same trials for
+every method); a seed's score is the mean over the pairs. Cost per pair: the objective evaluations and seconds
+the method spent to design it (0 evaluations for a fixed scoop and for the amortized designer's forward pass).
+
+Methods: ``original`` (the hand's own scoop: OS, or none), ``best-catalog`` (the catalog scoop with the best
+dynamic success on the ``catalog_pairs``, then used everywhere; its selection trials are recorded),
+``ga`` / ``cmaes`` / ``random`` (:func:`~scoop_gym.agents.design.runner.design_pair` on the quasi-static
+objective; ``random`` at the GA's per-pair evaluations with ``budget_match``), and a trained designer (a
+``ScoopDesign-v0`` policy: one forward pass per pair).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+DESIGN_KEYS = ("dx", "dy", "length", "width", "gamma_s", "gamma_h")
+
+
+def make_pairs(cfg: dict, seed: int):
+    """The pairs of a ``pairs`` block (``objects``, ``orientations``), seeded ``seed``."""
+    from scoop_gym.agents.design.runner import make_pairs as pairs_of
+
+    from scoop_gym.objects import resolve_objects
+
+    return pairs_of(resolve_objects(cfg["objects"]), int(cfg["orientations"]), seed=seed)
+
+
+def to_scoop(hand: str, design: dict):
+    """A design record (``{"scoop": name}`` or ``{"x": [dx, dy, l, w, γs, γh]}``, SI) -> ``ScoopDesign`` or None."""
+    if "scoop" in design:
+        from scoop_gym.design import resolve_scoop
+
+        return resolve_scoop(hand, design["scoop"])
+    from scoop_gym.design.space import scoop_of
+
+    return scoop_of(np.asarray(design["x"], dtype=float))
+
+
+def dynamic_success(hand: str, designs: list[dict], pairs, trials: int, eval_seed: int, engine: str) -> list[float]:
+    """Each pair's dynamic success rate of its design.
+
+    Args:
+        hand: ``"ssg"`` or ``"softhand"``.
+        designs: one design record per pair (see :func:`to_scoop`), in pair order.
+        pairs: :class:`~scoop_gym.agents.design.runner.DesignPair` s.
+        trials: scripted trials per pair.
+        eval_seed: the protocol's evaluation seed (pair ``i``'s trials are seeded
+            ``eval_seed · 100000 + 1000 · i + k``).
+        engine: the physics engine of the trials.
+
+    Returns:
+        The success rate in [0, 1] of each pair's trials.
+    """
+    from scoop_gym.trials import pair_success_rate
+
+    return [pair_success_rate(hand, to_scoop(hand, d), p.obj, p.wall_angle, int(trials),
+                              seed=eval_seed * 100000 + 1000 * p.index, engine=engine)
+            for d, p in zip(designs, pairs, strict=True)]
+
+
+def _optimize(hand: str, optimizer: str, settings: dict, seed: int, pairs, budgets=None) -> list[dict]:
+    from scoop_gym.agents.design.runner import DesignSettings, design_pair
+
+    s = DesignSettings(hand=hand, optimizer=optimizer, seed=seed, **settings)
+    s.check()
+    out = []
+    for i, pair in enumerate(pairs):
+        row = design_pair(s, pair, None if budgets is None else int(budgets[i]))
+        out.append({"x": [float(row[k]) for k in DESIGN_KEYS], "evaluations": int(row["evaluations"]),
+                    "seconds": float(row["seconds"]), "feasible": bool(row["feasible"])})
+    return out
+
+
+def best_catalog(hand: str, catalog: list[str], cfg: dict, engine: str, eval_seed: int) -> dict:
+    """The catalog scoop with the best mean dynamic success on the ``catalog_pairs`` (first on ties)."""
+    start = time.perf_counter()
+    pairs = make_pairs(cfg, int(cfg.get("seed", 0)))
+    rates = {name: float(np.mean(dynamic_success(hand, [{"scoop": name}] * len(pairs), pairs, cfg["trials"],
+                                                 eval_seed, engine))) for name in catalog}
+    best = max(catalog, key=lambda n: (rates[n], -catalog.index(n)))
+    return {"scoop": best, "rates": rates, "trials": len(pairs) * len(catalog) * int(cfg["trials"]),
+            "seconds": time.perf_counter() - start}
+
+
+def reference_designs(spec: dict, budget_record: dict | None = None) -> tuple[list[dict], dict]:
+    """The designs of a reference method on the held-out pairs, and what its record adds (its choice)."""
+    hand, row, ev = spec["hand"], spec["row"], spec["eval"]
+    pairs = make_pairs(ev["pairs"], ev["seed"])
+    policy = row["policy"]
+    if policy == "original":
+        name = spec["hand_scoops"]["original"]
+        return [{"scoop": name, "evaluations": 0, "seconds": 0.0} for _ in pairs], {"scoop": name}
+    if policy == "best-catalog":
+        choice = best_catalog(hand, list(spec["hand_scoops"]["catalog"]), ev["catalog_pairs"], spec["engine"],
+                              ev["seed"])
+        per_pair = choice["seconds"] / len(pairs)
+        return [{"scoop": choice["scoop"], "evaluations": 0, "seconds": per_pair} for _ in pairs], {"choice": choice}
+    budgets = None
+    if row.get("budget_match") is not None:
+        if budget_record is None:
+            raise ValueError(f"row {row['id']}: budget_match needs the {row['budget_match']} row's record")
+        budgets = [d["evaluations"] for d in budget_record["designs"]]
+    return _optimize(hand, policy, dict(row.get("settings") or {}), spec["seed"], pairs, budgets), {}
+
+
+def model_designs(run: str | os.PathLike, spec: dict) -> list[dict]:
+    """A trained ``ScoopDesign-v0`` run's design for each held-out pair: one deterministic forward pass each."""
+    from pathlib import Path
+
+    from scoop_gym.agents.rl.config import algo_class, check_hyperparams
+    from scoop_gym.agents.rl.envs import env_kwargs_for, make_env
+    from scoop_gym.agents.rl.train import MODEL_FILE, load_config
+
+    from scoop_gym.design.space import from_unit_cube
+
+    config = load_config(run)
+    hp = check_hyperparams(config["hyperparams"], config["algo"], where=f"{run}/config.yml")
+    model = algo_class(config["algo"]).load(Path(run) / MODEL_FILE, device="cpu")
+    env = make_env(spec["env_id"], env_kwargs_for(hp, config["hand"]), hp["env_wrapper"], hp["success_key"])
+    out = []
+    try:
+        for pair in make_pairs(spec["eval"]["pairs"], spec["eval"]["seed"]):
+            start = time.perf_counter()
+            obs, _ = env.reset(options={"object": pair.obj, "wall_angle": pair.wall_angle})
+            action, _ = model.predict(obs, deterministic=True)
+            x = from_unit_cube((np.clip(np.asarray(action, dtype=float), -1.0, 1.0) + 1.0) / 2.0)
+            out.append({"x": [float(v) for v in x], "evaluations": 0, "seconds": time.perf_counter() - start})
+    finally:
+        env.close()
+    return out
+
+
+def score(spec: dict, designs: list[dict], engine: str) -> dict[str, dict]:
+    """``{"heldout": ...}``: each pair's dynamic success of its design on ``engine``, as the episode tracks'
+    splits are stored (``values`` per pair, in pair order)."""
+    ev = spec["eval"]
+    pairs = make_pairs(ev["pairs"], ev["seed"])
+    start = time.perf_counter()
+    values = dynamic_success(spec["hand"], designs, pairs, ev["pairs"]["trials"], ev["seed"], engine)
+    return {"heldout": {"episodes": len(pairs), "values": values, "objects": [p.obj.name for p in pairs],
+                        "trials_per_pair": int(ev["pairs"]["trials"]), "seconds": time.perf_counter() - start,
+                        "evaluations_per_pair": float(np.mean([d["evaluations"] for d in designs])),
+                        "design_seconds_per_pair": float(np.mean([d["seconds"] for d in designs]))}}

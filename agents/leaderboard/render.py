@@ -1,0 +1,98 @@
+"""``leaderboard.md`` from ``results.json`` alone: every number on the page is read from the results.
+
+    text = render(json.loads(Path("OUT/results.json").read_text()))
+"""
+
+from __future__ import annotations
+
+TRACK_TITLES = {"control": "Track control (the grasp)", "select": "Track select (the scoop for a scene)",
+                "design": "Track design (a scoop per object–wall pair)"}
+
+
+def _ci(value, ci) -> str:
+    if value is None:
+        return "–"
+    return f"{value:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]"
+
+
+def _seconds(s: float) -> str:
+    return f"{s:.1f} s" if s < 120 else f"{s / 60:.1f} min"
+
+
+def _header(results: dict) -> list[str]:
+    p, prov = results["protocol"], results["provenance"]
+    engines = results["engines"]
+    stamp = results["stamps"][engines[0]]
+    lock = "no lock file" if prov["lock"] is None else f"lock {prov['lock']}" + (
+        ", the lock's" if prov["locked"] else ", not the lock's")
+    mujoco = f", MuJoCo model version {stamp['mujoco_model_version']}" if "mujoco_model_version" in stamp else ""
+    transfer = (f"; also evaluated on {', '.join(engines[1:])}: the references and each track's best learned row"
+                if engines[1:] else "")
+    lines = [f"# Learning benchmark{' (quick run)' if results['quick'] else ''}", "",
+             f"Physics version {stamp['physics_version']}{mujoco}; dependency set {prov['dependencies']} ({lock}). "
+             f"Trained and evaluated on {engines[0]}{transfer}.", "",
+             f"Seeds {', '.join(map(str, p['seeds']))} per learned row and per stochastic reference (one for a "
+             f"deterministic reference); {p['eval_episodes']} evaluation episodes per seed and split (env seed "
+             f"{p['eval_seed']}), the same for every policy of a track. A seed's score is its success rate over "
+             f"them (design: the mean dynamic success of its designs over the held-out pairs). IQM, mean and their "
+             f"{round(100 * p['confidence'])} % stratified-bootstrap intervals over seeds ({p['bootstrap_reps']} "
+             f"resamples); P(> ref): probability of improvement over the track's reference row "
+             f"({p['poi_reps']} resamples), after Agarwal et al. 2021 (rliable).", "",
+             f"Made from `results.json` ({results['created']}, manifest {results['manifest_sha256']}).", ""]
+    return lines
+
+
+def _table(results: dict, track: str, hand: str) -> list[str]:
+    engines = results["engines"]
+    rows = [r for r in results["rows"] if r["track"] == track and r["hand"] == hand]
+    main = [r for r in rows if r["engine"] == engines[0]]
+    if not main:
+        return []
+    other = {(r["policy"], r["engine"]): r for r in rows if r["engine"] != engines[0]}
+    splits = list(main[0]["splits"])
+    ref = main[0]["reference"]
+    head = ["policy", "seeds", f"{splits[0]} IQM [CI]", "mean [CI]", f"P(> {ref}) [CI]"]
+    head += [f"{s} IQM [CI]" for s in splits[1:]] + [f"{e} IQM [CI]" for e in engines[1:]]
+    if track == "design":
+        head += ["evaluations / pair", "s / pair"]
+    head += ["env steps / seed", "wall / seed"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in main:
+        best = " **(best learned)**" if r["best_learned"] else ""
+        cells = [f"{r['label']}{best}", str(len(r["seeds"])), _ci(r["iqm"], r["iqm_ci95"]),
+                 _ci(r["mean"], r["mean_ci95"]), _ci(r["p_improvement"], r["p_improvement_ci95"])]
+        cells += [_ci(r["splits"][s]["iqm"], r["splits"][s]["iqm_ci95"]) for s in splits[1:]]
+        for e in engines[1:]:
+            t = other.get((r["policy"], e))
+            cells.append(_ci(t["iqm"], t["iqm_ci95"]) if t else "–")
+        if track == "design":
+            cells += [f"{r['cost']['evaluations_per_pair']:.0f}", f"{r['cost']['seconds_per_pair']:.2f}"]
+        cells += [f"{r['env_steps']:,.0f}", _seconds(r["wall_seconds"])]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def render(results: dict) -> str:
+    """The leaderboard page (Markdown) of ``results`` (the dict in ``results.json``)."""
+    lines = _header(results)
+    curves = {(c["track"], c["hand"]): c["png"] for c in results["curves"]}
+    for track in results["tracks"]:
+        rows = [r for r in results["rows"] if r["track"] == track]
+        if not rows:
+            continue
+        what = "held-out object–wall pairs" if track == "design" else "evaluation episodes"
+        lines += [f"## {TRACK_TITLES.get(track, track)}: `{rows[0]['env_id']}`", "",
+                  f"{rows[0]['episodes_per_seed']} {what} per seed; P(> ref) is over `{rows[0]['reference']}`.", ""]
+        for hand in results["hands"]:
+            table = _table(results, track, hand)
+            if not table:
+                continue
+            lines += [f"### {hand}", "", *table, ""]
+            if (track, hand) in curves:
+                lines += [f"![{track} {hand}: training success over env steps, IQM and 25–75 % band over seeds]"
+                          f"({curves[(track, hand)]})", ""]
+    if results["skipped"]:
+        lines += ["## Not run", ""]
+        lines += [f"- {s['track']}, {s['policy']} ({s['hand']}): {s['reason']}" for s in results["skipped"]]
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,46 @@
+"""``scoop-gym leaderboard``: the learning benchmark of the shipped manifest, resumably, into a run folder
+(:mod:`scoop_gym.agents.leaderboard`)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from scoop_gym.cli.common import check_positive
+
+
+def add_commands(sub) -> None:
+    p = sub.add_parser("leaderboard", help="run the learning benchmark (tracks control, select, design) into a "
+                                           "folder, resumably: results.json, curves, leaderboard.md",
+                       description="Run every row of the shipped manifest (scoop_gym/agents/leaderboard/"
+                                   "manifest.yml: reference policies and stable-baselines3 agents, per hand, engine "
+                                   "and seed) that OUT/runs.jsonl does not hold yet, then write OUT/results.json "
+                                   "(per-seed scores, IQM, mean, stratified-bootstrap intervals, probability of "
+                                   "improvement over the track's reference, provenance), learning curves "
+                                   "(OUT/curves/) and OUT/leaderboard.md. A killed run resumes where it stopped.")
+    p.add_argument("--quick", action="store_true",
+                   help="tiny budgets (a few hundred env steps, 2 seeds, 3 episodes, MuJoCo only): a smoke run")
+    p.add_argument("--track", default=None, metavar="T[,T]",
+                   help="tracks to run: control, select, design (default: all)")
+    p.add_argument("--hand", default=None, metavar="H[,H]", help="hands: ssg, softhand (default: both)")
+    p.add_argument("--engine", default=None, metavar="E[,E]",
+                   help="engines: the first trains and evaluates every row, the others get the references and "
+                        "each track's best learned row (default: mujoco,pybullet; --quick: mujoco)")
+    p.add_argument("--workers", type=int, default=1, help="units run at once (default: 1)")
+    p.add_argument("--manifest", default=None, help="another manifest file (same schema)")
+    p.add_argument("--out", required=True, help="the run folder (created; re-run the same command to resume)")
+    p.set_defaults(func=cmd_leaderboard)
+
+
+def cmd_leaderboard(args: argparse.Namespace) -> int:
+    from scoop_gym.agents.leaderboard.run import BOARD_FILE, RESULTS_FILE, run_leaderboard
+
+    check_positive("--workers", args.workers)
+    results = run_leaderboard(args.out, quick=args.quick, tracks=args.track, hands=args.hand, engines=args.engine,
+                              workers=args.workers, manifest=args.manifest)
+    out = Path(args.out)
+    print(f"{len(results['rows'])} rows ({len(results['skipped'])} not run) -> {out / RESULTS_FILE}, "
+          f"{out / BOARD_FILE}")
+    for s in results["skipped"]:
+        print(f"not run: {s['track']} {s['policy']} ({s['hand']}): {s['reason']}")
+    return 0
