@@ -102,3 +102,17 @@ def test_a_rerun_resumes_without_measuring_again(quick_study, monkeypatch):
     monkeypatch.setattr(measure, "table_conclusion", no_table)
     assert main(args) == 0
     assert out.with_name(out.name + "l").read_text() == before
+
+
+def test_the_docs_page_is_the_committed_results_rendered():
+    import importlib.util
+
+    path = ROOT / "scripts" / "sensitivity_page.py"
+    spec = importlib.util.spec_from_file_location("sensitivity_page", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    result = json.loads((ROOT / "docs" / "sensitivity" / "results.json").read_text())
+    assert not result["quick"] and {p["name"] for p in result["parameters"]} == {p.name for p in PARAMETERS}
+    for name in result["plots"].values():
+        assert (ROOT / "docs" / "sensitivity" / name).is_file()
+    assert (ROOT / "docs" / "sensitivity.md").read_text() == module.build()

@@ -209,7 +209,7 @@ def page(result: dict, agreement: dict | None = None, command: str | None = None
                f"{100 * agreement['agreement']:.1f} % of the (object, scoop) cells and end "
                f"{100 * agreement['trial_agreement']:.1f} % of the trials alike at physics version "
                f"{agreement.get('physics_version', result['physics_version'])} (docs/engines.md), so the study runs "
-               f"on MuJoCo, 4–5 times faster; `--engine pybullet` runs it on PyBullet.")
+               f"on MuJoCo, the faster engine (docs/engines.md, Throughput); `--engine pybullet` runs it on PyBullet.")
     head = [
         "# Sensitivity of the conclusions to the stated parameters",
         "",
