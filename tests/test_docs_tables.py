@@ -29,3 +29,12 @@ def test_the_rendering_pools_trials_for_the_mean():
     table = markdown_table(rows).splitlines()
     assert table[0] == "| scoop | x | y | **mean** |"
     assert table[2] == "| A | 100% | 0% | **25%** |"
+
+
+def test_the_engine_agreement_table_is_its_results_file_rendered():
+    from scoop_gym.validation import engine_table
+
+    text = (DOCS / "engines.md").read_text()
+    source, block = re.search(r"<!-- engines: (\S+) -->\n(.*?)\n\n!\[", text, flags=re.S).groups()
+    result = json.loads((DOCS.parent / source).read_text())["engines"]
+    assert block.strip() == engine_table(result).strip()
