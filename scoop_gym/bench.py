@@ -194,14 +194,14 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
     try:
         obs, info = env.reset(seed=seed)
         actions, commands = [], []
-        hand = env.hand
-        glide = hand.glide_wrist
+        trial_hand = env.hand
+        glide = trial_hand.glide_wrist
 
         def recording_glide(end, substeps, step):
-            commands.append((hand.sigma, end))
+            commands.append((trial_hand.sigma, end))
             glide(end, substeps, step)
 
-        hand.glide_wrist = recording_glide
+        trial_hand.glide_wrist = recording_glide
         trial = run_episode(env, ScoopGraspController(env.control_dt), start=(obs, info),
                             on_step=lambda steps, action, *_: actions.append(action))
         substeps = env.world.settings.substeps
@@ -216,11 +216,11 @@ def bench_grasp_overhead(hand: str, scoop: str, repeats: int, seed: int = 0, sol
 
         def replay():
             env.reset(seed=seed)
-            hand, step = env.hand, env.world.physics_step
+            replayed, step = env.hand, env.world.physics_step
             t0 = time.perf_counter()
             for sigma, end in commands:
-                hand.set_closure(sigma)
-                hand.glide_wrist(end, substeps, step)
+                replayed.set_closure(sigma)
+                replayed.glide_wrist(end, substeps, step)
             elapsed = time.perf_counter() - t0
             return elapsed, env.world.object_pose()
 

@@ -24,6 +24,7 @@ def test_grasp_overhead_compares_the_same_physics_and_sees_what_the_env_adds(mon
 
     monkeypatch.setattr(ScoopGraspEnv, "_evaluate", slower_evaluate)
     r = bench.bench_grasp_overhead("ssg", "OS", repeats=1)
+    assert (r["hand"], r["scoop"]) == ("ssg", "OS")  # the row names the hand (its report formats it)
     assert r["control_steps"] > 50 and r["physics_steps"] == r["control_steps"] * SolverSettings().substeps
     added = r["control_steps"] * delay
     # The env run sleeps `added` in all (time.sleep sleeps at least that long), the replay not at all; half of it
