@@ -117,7 +117,7 @@ def test_full_plan_follows_the_protocol():
     assert plan.manifest["hands"]["softhand"]["catalog"] == ["2A", "2B", "2C", "2D", "none"]
     assert len({u.key for u in plan.units}) == len(plan.units)
     # A row whose algorithm agents/rl cannot train is listed with the reason, not run.
-    assert {(s["track"], s["policy"]) for s in plan.skipped} == {("select", "dqn")}
+    assert plan.skipped == []  # every row of the manifest can run (DQN since agents/rl offers it)
 
 
 @needs_rl
@@ -205,7 +205,7 @@ def test_quick_run_results_rows(quick_run):
         assert len(best) == 1
         assert transferred == {r["policy"] for r in mine if r["kind"] == "reference"} | set(best)
         assert all(r["trained_on"] == "mujoco" for r in mine if r["engine"] == "pybullet")
-    assert {(s["track"], s["policy"]) for s in results["skipped"]} == {("select", "dqn")}
+    assert results["skipped"] == []
     # The page is the rendering of the results file, and the curves it shows exist.
     assert (quick_run / "leaderboard.md").read_text() == render(results)
     for c in results["curves"]:

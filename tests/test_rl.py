@@ -67,8 +67,8 @@ def test_bad_hyperparameter_file_gives_a_clear_error(tmp_path, text, message):
 
 
 def test_bad_hyperparams_give_clear_errors():
-    with pytest.raises(ValueError, match="unknown algo 'dqn'"):
-        load_hyperparams("ScoopGrasp-v0", "dqn")
+    with pytest.raises(ValueError, match="unknown algo 'a2c'"):
+        load_hyperparams("ScoopGrasp-v0", "a2c")
     with pytest.raises(ValueError, match="unknown env 'Nope-v0'"):
         load_hyperparams("Nope-v0", "ppo")
     with pytest.raises(ValueError, match="no section 'sac'"):
@@ -198,8 +198,8 @@ def test_train_then_eval_from_the_command_line(tmp_path, capsys):
     assert json.loads((tmp_path / "random.json").read_text())["episodes"] == 20
     # Bad input: one line, status 2.
     capsys.readouterr()
-    assert main(["train", "--algo", "dqn", "--env", "ScoopSelect-v0", "--out", str(out)]) == 2
-    assert "unknown algo 'dqn'" in capsys.readouterr().err
+    assert main(["train", "--algo", "a2c", "--env", "ScoopSelect-v0", "--out", str(out)]) == 2
+    assert "unknown algo 'a2c'" in capsys.readouterr().err
     assert main(["eval", str(tmp_path / "nothing")]) == 2
     assert main(["eval", "--baseline", "scripted", "--env", "ScoopSelect-v0", "--out", str(tmp_path / "x.json")]) == 2
     assert "is for ScoopGrasp-v0" in capsys.readouterr().err

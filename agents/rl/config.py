@@ -30,7 +30,7 @@ from typing import Any
 
 import yaml
 
-ALGOS = ("ppo", "sac")
+ALGOS = ("ppo", "sac", "dqn")
 VEC_ENVS = ("dummy", "subproc")
 SETTINGS = ("n_timesteps", "policy", "n_envs", "vec_env", "env_kwargs", "env_wrapper", "success_key", "torch_threads")
 """Keys of a section that the trainer reads; every other key goes to the algorithm's constructor."""
@@ -44,7 +44,7 @@ def algo_class(algo: str):
         import stable_baselines3 as sb3
     except ImportError as exc:  # pragma: no cover - depends on the environment
         raise ImportError("RL baselines need stable-baselines3: pip install 'scoop_gym[rl]'") from exc
-    return {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "dqn": sb3.DQN}[algo]
 
 
 def hyperparams_path(env_id: str) -> Path:

@@ -22,7 +22,7 @@ def _add_train(sub) -> None:
                                    "hyperparams/<env>.yml, one section per algorithm) into a run folder "
                                    "OUT/<env>_<algo>_<hand>_s<seed>_<time>: config.yml, model.zip, monitor CSVs, "
                                    "TensorBoard logs, curve.png, train.json (docs/leaderboard.md).")
-    p.add_argument("--algo", required=True, help="ppo or sac")
+    p.add_argument("--algo", required=True, help="ppo, sac or dqn (dqn: discrete actions, ScoopSelect-v0)")
     p.add_argument("--env", required=True, help="ScoopGrasp-v0, ScoopSelect-v0 or ScoopDesign-v0")
     p.add_argument("--hand", default="ssg", help="ssg or softhand (default: ssg)")
     p.add_argument("--steps", type=int, default=None, help="env steps (default: the YAML's n_timesteps)")
