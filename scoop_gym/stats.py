@@ -80,6 +80,17 @@ def format_table(rows: Sequence[dict]) -> str:
     return "\n\n".join(blocks)
 
 
+def spearman(a, b) -> float | None:
+    """Spearman's ρ of two sequences, or None where it is undefined (fewer than 3 values, or one side constant)."""
+    import numpy as np
+    from scipy.stats import spearmanr  # imported here for the same reason as in wilson_interval
+
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if len(a) < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
+        return None
+    return float(spearmanr(a, b).statistic)
+
+
 def markdown_table(rows: Sequence[dict]) -> str:
     """Success rates of :func:`summarize` rows as a Markdown scoop × object table with a per-scoop mean (trials
     pooled), one hand: how docs/results.md shows them, rendered from the rows ``evaluate`` writes."""

@@ -39,6 +39,7 @@ from scoop_gym.design.space import SPACE_DIM, from_unit_cube, scoop_of
 from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS
 from scoop_gym.grasp.topgrasp import TopGraspEvaluator
 from scoop_gym.objects import resolve_objects
+from scoop_gym.stats import spearman
 from scoop_gym.trials import TrialSpec, run_logged
 
 from .runner import DESIGNS_FILE, read_designs
@@ -64,16 +65,6 @@ class Combination:
     @property
     def success_rate(self) -> float:
         return self.successes / self.trials
-
-
-def _spearman(a, b) -> float | None:
-    """Spearman's ρ, or None where it is undefined (fewer than 3 values, or one side constant)."""
-    from scipy.stats import spearmanr
-
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if len(a) < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
-        return None
-    return float(spearmanr(a, b).statistic)
 
 
 def _mean(values) -> float | None:
@@ -188,7 +179,7 @@ def run_fidelity(run_dir: str | os.PathLike, pairs: int = 50, random_designs: in
 
 def _feasible_rho(combos: list[Combination], value) -> float | None:
     feasible = [c for c in combos if c.feasible]
-    return _spearman([value(c) for c in feasible], [c.success_rate for c in feasible])
+    return spearman([value(c) for c in feasible], [c.success_rate for c in feasible])
 
 
 def summarize(combos: list[Combination], quality: str = DEFAULT_QUALITY) -> dict:
@@ -203,15 +194,15 @@ def summarize(combos: list[Combination], quality: str = DEFAULT_QUALITY) -> dict
     within = defaultdict(list)
     for c in combos:
         within[c.pair].append(c)
-    rhos = [_spearman([c.objective for c in g], [c.success_rate for c in g]) for g in within.values()]
+    rhos = [spearman([c.objective for c in g], [c.success_rate for c in g]) for g in within.values()]
     rhos = [r for r in rhos if r is not None]
     by_source = defaultdict(list)
     for c in combos:
         by_source["random" if c.source.startswith("random-") else c.source].append(c)
     feasible_success = [c.success_rate for c in feasible]
-    by_index = {k: _spearman([c.indices[k] for c in feasible], feasible_success)
+    by_index = {k: spearman([c.indices[k] for c in feasible], feasible_success)
                 for k in (feasible[0].indices if feasible else {})}
-    by_index["plate_length"] = _spearman([c.design["length"] for c in feasible], feasible_success)
+    by_index["plate_length"] = spearman([c.design["length"] for c in feasible], feasible_success)
     split = split_pairs(combos)
     halves = {side: [c for c in combos if c.pair in set(split[side])] for side in ("selection", "held_out")}
     by_half = {side: {k: _feasible_rho(group, lambda c, k=k: c.indices[k]) for k in by_index if k != "plate_length"}
@@ -227,8 +218,8 @@ def summarize(combos: list[Combination], quality: str = DEFAULT_QUALITY) -> dict
         "split": {**split, "n_feasible": {side: sum(c.feasible for c in g) for side, g in halves.items()}},
         "spearman_feasible_by_index_split": by_half,
         "spearman_feasible_by_index": by_index,
-        "spearman_objective_success": _spearman(objective, success),
-        "spearman_gii_success_feasible": _spearman([c.gii for c in feasible], [c.success_rate for c in feasible]),
+        "spearman_objective_success": spearman(objective, success),
+        "spearman_gii_success_feasible": spearman([c.gii for c in feasible], [c.success_rate for c in feasible]),
         "spearman_within_pair_mean": _mean(rhos),
         "pairs_with_within_pair_rho": len(rhos),
         "success_feasible": _mean(c.success_rate for c in feasible),

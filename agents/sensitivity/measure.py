@@ -31,6 +31,7 @@ from scoop_gym.design.space import SPACE_DIM, from_unit_cube, scoop_of, to_unit_
 from scoop_gym.grasp.topgrasp import TopGraspEvaluator
 from scoop_gym.objects import resolve_objects
 from scoop_gym.parallel import run_tasks
+from scoop_gym.stats import spearman
 from scoop_gym.trials import TrialSpec, run_specs
 
 from ..cluster.gmm import cluster_designs, result_designs, scoop_names
@@ -186,15 +187,6 @@ def designs_and_rho(hand: str, spec, rows: list[dict], budget: Budget, randomiza
             "objective_rho": rho}
 
 
-def _spearman(a, b) -> float | None:
-    from scipy.stats import spearmanr
-
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if len(a) < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
-        return None
-    return float(spearmanr(a, b).statistic)
-
-
 def _rho_interval(scored: list[tuple[str, float, float]], rng: np.random.Generator, resamples: int) -> dict:
     """ρ of objective and success over feasible designs, with a bootstrap over pairs (designs of a pair together)."""
     if not scored:
@@ -203,12 +195,12 @@ def _rho_interval(scored: list[tuple[str, float, float]], rng: np.random.Generat
     for key, objective, rate in scored:
         groups.setdefault(key, []).append((objective, rate))
     keys = list(groups)
-    value = _spearman([s[1] for s in scored], [s[2] for s in scored])
+    value = spearman([s[1] for s in scored], [s[2] for s in scored])
     draws = []
     for _ in range(resamples):
         chosen = [groups[keys[i]] for i in rng.integers(0, len(keys), len(keys))]
         flat = [x for g in chosen for x in g]
-        r = _spearman([x[0] for x in flat], [x[1] for x in flat])
+        r = spearman([x[0] for x in flat], [x[1] for x in flat])
         if r is not None:
             draws.append(r)
     low, high = (float(np.quantile(draws, 0.025)), float(np.quantile(draws, 0.975))) if draws else (None, None)

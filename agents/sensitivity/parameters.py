@@ -60,6 +60,11 @@ class StatedParameter:
         return self.change(float(value))
 
 
+def default_variant() -> Variant:
+    """The model as it ships: every hand's spec and the scene's randomization at their defaults."""
+    return Variant(_defaults(), Randomization())
+
+
 def _defaults(**hands: HandSpec) -> dict[str, HandSpec]:
     return {name: hands.get(name, HANDS[name]) for name in HAND_NAMES}
 

@@ -8,6 +8,8 @@ from pathlib import Path
 from scoop_gym.atomic import atomic_write_bytes
 
 PERCENT = ("softhand_best_minus_none", "ssg_designs_minus_os", "ssg_best_minus_os", "ssg_catalog_minus_os")
+COUNTS = ("ssg_k", "softhand_k")
+"""Conclusions that are counts: robust when equal at every setting (the others when their sign holds)."""
 
 
 def _fmt(conclusion: str, value) -> str:
@@ -57,7 +59,7 @@ def tornado_plots(result: dict, out: str | Path) -> dict[str, str]:
             lo, hi = spans[p]
             ax.barh(i, (hi - lo) * scale, left=lo * scale, color="#4c72b0" if hi > lo else "#999999", height=0.6)
         ax.axvline(base * scale, color="black", lw=1)
-        if conclusion not in COUNT_LIKE:
+        if conclusion not in COUNTS:
             ax.axvline(0.0, color="#c44e52", lw=0.8, ls="--")
         ax.set_yticks(range(len(order)), order, fontsize=8)
         unit = " (points)" if conclusion in PERCENT else ""
@@ -71,9 +73,6 @@ def tornado_plots(result: dict, out: str | Path) -> dict[str, str]:
         atomic_write_bytes(out.with_name(name), buf.getvalue())
         files[conclusion] = name
     return files
-
-
-COUNT_LIKE = ("ssg_k", "softhand_k")
 
 
 FLAT_DROP = 0.01

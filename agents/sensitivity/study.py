@@ -17,13 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from scoop_gym.atomic import atomic_write_json
 from scoop_gym.jsonl import appender, read_jsonl
 from scoop_gym.provenance import result_stamp
 from scoop_gym.sim.settings import PHYSICS_VERSION
 
 from . import measure
 from .measure import FULL, QUICK, Budget
-from .parameters import HAND_NAMES, PARAMETERS, StatedParameter, Variant
+from .parameters import HAND_NAMES, PARAMETERS, StatedParameter, Variant, default_variant
+from .report import COUNTS, page, tornado_plots
 
 CONCLUSIONS: dict[str, tuple[str, str]] = {
     "softhand_best_minus_none": ("softhand", "the SoftHand's best Table I scoop minus no scoop, success rate"),
@@ -38,16 +40,11 @@ CONCLUSIONS: dict[str, tuple[str, str]] = {
 }
 """Each conclusion's hand and what it says."""
 
-COUNTS = ("ssg_k", "softhand_k")  # robust when equal at every setting; the rest when their sign holds
 
 
 def settings(parameters: tuple[StatedParameter, ...] = PARAMETERS) -> list[tuple[StatedParameter | None, float]]:
     """The default (``None``) first, then each parameter's other values."""
     return [(None, float("nan"))] + [(p, v) for p in parameters for v in p.values if v != p.default]
-
-
-def _default_variant() -> Variant:
-    return PARAMETERS[0].apply(PARAMETERS[0].default)
 
 
 def _key(parameter: str, value: float, hand: str, budget: Budget, engine: str) -> str:
@@ -114,7 +111,7 @@ def run_study(out: str | os.PathLike, quick: bool = False, engine: str = "mujoco
                 name = "default" if p is None else p.name
                 key = _key(name, value, hand, budget, engine)
                 if key not in done:
-                    variant = _default_variant() if p is None else p.apply(value)
+                    variant = default_variant() if p is None else p.apply(value)
                     reuse = None
                     if p is not None and not p.designs:  # the GA sees nothing of it: the default's designs
                         reuse = done[_key("default", float("nan"), hand, budget, engine)]["designs"]
@@ -131,15 +128,11 @@ def run_study(out: str | os.PathLike, quick: bool = False, engine: str = "mujoco
     result = assemble(done, parameters, budget, engine, quick)
     result["seconds"] = time.perf_counter() - start
     result["flat_directions"] = {}
-    default_variant = _default_variant()
+    shipped = default_variant()
     for hand in HAND_NAMES:
         rows = done[_key("default", float("nan"), hand, budget, engine)]["designs"]
-        result["flat_directions"][hand] = measure.flat_directions(hand, default_variant.hands[hand], rows, budget,
-                                                                  default_variant.randomization, engine, workers)
-    from scoop_gym.atomic import atomic_write_json
-
-    from .report import page, tornado_plots
-
+        result["flat_directions"][hand] = measure.flat_directions(hand, shipped.hands[hand], rows, budget,
+                                                                  shipped.randomization, engine, workers)
     result["plots"] = tornado_plots(result, out)
     atomic_write_json(out, result)
     out.with_suffix(".md").write_text(page(result), encoding="utf-8")
