@@ -45,26 +45,16 @@ def test_the_contact_point_sum_equals_the_vectorized_sum_of_contact_wrenches(pre
 
 
 def _carried_readings(engine: str, hand: str, scoop: str, obj: str):
-    """The reference grasp (no randomization, wall angle 0, seed 0): the F/T force while the object is carried
-    clear of the table (5 cm up, no table contact), N (world), and the object's weight, N."""
-    from scoop_gym.control.scripted import ScoopGraspController
+    """The reference grasp's F/T wrench while it carries the object (``scripts/wrist_reading.py``, which prints it):
+    the mean wrench (force N, torque N·m about {H}, world), the object's weight (N) and the steps averaged."""
+    import importlib.util
+    from pathlib import Path
 
-    env = ScoopGraspEnv(hand=hand, scoop=scoop, object=obj, wall_angle=0.0, randomize=False, engine=engine)
-    try:
-        obs, _ = env.reset(seed=0)
-        controller = ScoopGraspController(env.control_dt)
-        start_z = env.world.object_pose()[0][2]
-        forces = []
-        while True:
-            obs, _, terminated, truncated, info = env.step(controller(obs))
-            carried = env.world.object_pose()[0][2] - start_z > 0.05 and info["contact_forces"]["object_table"] == 0
-            if info["phase"] == "lift" and carried:
-                forces.append(env._contacts.wrench[:3].copy())
-            if terminated or truncated:
-                break
-        return np.array(forces), env.layout.object_mass * 9.81
-    finally:
-        env.close()
+    path = Path(__file__).resolve().parents[1] / "scripts" / "wrist_reading.py"
+    spec = importlib.util.spec_from_file_location("wrist_reading", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.carried_wrench(engine, hand, scoop, obj)
 
 
 @pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
@@ -74,11 +64,51 @@ def test_carrying_an_object_reads_its_weight(engine, hand, scoop, obj):
     the horizontal one near zero, on both engines (PyBullet's contact points alone miss that friction)."""
     if engine == "mujoco":
         pytest.importorskip("mujoco")
-    forces, weight = _carried_readings(engine, hand, scoop, obj)
-    assert len(forces) >= 5, "the reference grasp should carry the object"
-    mean = forces.mean(axis=0)
+    wrench, weight, steps = _carried_readings(engine, hand, scoop, obj)
+    assert steps >= 5, "the reference grasp should carry the object"
+    mean = wrench[:3]
     assert mean[2] == pytest.approx(-weight, rel=0.10)
     assert np.hypot(mean[0], mean[1]) < 0.1 * weight
+
+
+@pytest.mark.parametrize(("hand", "scoop", "obj"), [("ssg", "OS", "tea_box"), ("softhand", "2C", "tea_box")])
+def test_carrying_reads_the_same_torque_on_both_engines(hand, scoop, obj):
+    """The torque of the carried weight about {H}: PyBullet's balance (whose constraint torque PyBullet reports with
+    the opposite sign of its force) agrees with MuJoCo's own contact sum to 20 mN·m per axis; the sign the other way
+    round would read 0.17 N·m on the SoftHand."""
+    pytest.importorskip("mujoco")
+    torques = [_carried_readings(engine, hand, scoop, obj)[0][3:] for engine in ("pybullet", "mujoco")]
+    np.testing.assert_allclose(torques[0], torques[1], atol=0.02)
+
+
+def test_pybullet_reports_no_friction_for_a_pair_with_rolling_friction():
+    """Why the reading is the hand's balance: a tea box pushed sideways on the table by 0.3 N stays put, yet the
+    contact points report no friction while the box has rolling and spinning friction, and the 0.3 N without them
+    (docs/modelling.md)."""
+    from scoop_gym.objects import get_object
+    from scoop_gym.scene.scene import Randomization, draw_layout
+    from scoop_gym.sim.bullet import BulletWorld
+    from scoop_gym.sim.bullet.client import pybullet
+
+    def friction(**dynamics) -> float:
+        world = BulletWorld()
+        try:
+            obj = get_object("tea_box")
+            world.add_scene(obj, draw_layout(obj, 0.0, 0.05, np.random.default_rng(0), Randomization.none()))
+            pb, body = world.client, world.bodies["object"]
+            pb.changeDynamics(body, -1, **dynamics)
+            for _ in range(400):
+                pb.applyExternalForce(body, -1, [0.3, 0.0, 0.0], pb.getBasePositionAndOrientation(body)[0],
+                                      pybullet.WORLD_FRAME)
+                world.step()
+            assert np.linalg.norm(pb.getBaseVelocity(body)[0]) < 1e-3  # held by static friction
+            return float(sum(np.dot(np.array(c[11]) * c[10] + np.array(c[13]) * c[12], [1.0, 0.0, 0.0])
+                             for c in pb.getContactPoints(body)))
+        finally:
+            world.close()
+
+    assert abs(friction()) < 0.01
+    assert friction(rollingFriction=0.0, spinningFriction=0.0) == pytest.approx(-0.3, abs=0.01)
 
 
 def test_sliding_down_the_wall_reads_the_walls_normal_force_and_friction():
