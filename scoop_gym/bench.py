@@ -16,6 +16,9 @@ c. pool scaling: the same trial list through ``run_specs`` on 2 workers against 
    large part of the same list's time, so MuJoCo is also measured on a list :data:`MUJOCO_POOL_FACTOR`
    times longer: about PyBullet's serial seconds.
 
+d. scripted trials on the ten ``training`` objects (the objects the control track trains on) per second per
+   core, and a trial's whole time, reset included, over the raw physics steps of the same trials.
+
 ``scoop-gym bench [--quick] [--out FILE.json]`` and ``scripts/bench.py`` call it.
 """
 
@@ -125,6 +128,42 @@ def bench_trials(hand: str, scoop: str, n: int, repeats: int, solver=None, engin
             "seconds": median, "trials_per_s_per_core": n / median, "ms_per_trial": 1e3 * median / n,
             "control_steps_per_trial": steps / n, "successes": sum(o.success for o in outcomes),
             "all_seconds": times}
+
+
+def bench_training_trials(hand: str, scoop: str, per_object: int, repeats: int, solver=None,
+                          engine: str = "pybullet") -> dict:
+    """Scripted trials on the ``training`` objects on one core, and their time over their raw physics.
+
+    ``per_object`` seeds per object (object and wall angle drawn by the env from each seed), run in this process;
+    the first trial builds the env and is not timed. ``physics_ratio`` is a trial's whole time (reset, scene
+    build, controller and env included) over the raw physics steps of the same trials, timed in a separate pass
+    (:func:`scoop_gym.sim.timed_physics`): issue 24's target is 1.33 on MuJoCo.
+    """
+    from scoop_gym.design import resolve_scoop
+    from scoop_gym.objects import resolve_objects
+    from scoop_gym.sim import timed_physics
+    from scoop_gym.trials import TrialSpec, run_specs
+
+    design = resolve_scoop(hand, scoop)
+    objects = resolve_objects("training")
+    specs = [TrialSpec(hand, scoop, design, obj, k, None, None, solver=solver, engine=engine)
+             for k in range(per_object) for obj in objects]
+    run_specs(specs[:1], workers=1)  # warm-up: builds this process's env
+    outcomes: list = []
+
+    def once():
+        outcomes[:] = run_specs(specs, workers=1)
+
+    median, times = _median_time(once, repeats)
+    physics = [0.0]
+    with timed_physics(engine, physics):
+        run_specs(specs, workers=1)
+    steps = sum(o.steps for o in outcomes)
+    return {"engine": engine, "hand": hand, "scoop": scoop, "objects": "training", "trials": len(specs),
+            "repeats": repeats, "seconds": median, "trials_per_s_per_core": len(specs) / median,
+            "ms_per_trial": 1e3 * median / len(specs), "control_steps_per_trial": steps / len(specs),
+            "successes": sum(o.success for o in outcomes), "physics_seconds": physics[0],
+            "physics_ratio": median / physics[0], "all_seconds": times}
 
 
 def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, solver=None,
@@ -318,6 +357,13 @@ def format_report(result: dict) -> str:
                          f"{r['env_us_per_physics_step']:6.1f} vs "
                          f"{r['raw_us_per_physics_step']:6.1f} us/physics step -> overhead ratio "
                          f"{r['overhead_ratio']:.3f} ({r['overhead_percent']:+.1f}%)")
+    if result.get("training_trials"):
+        lines.append("(d) scripted trials on the training objects, one process; trial time over raw physics:")
+        for r in result["training_trials"]:
+            lines.append(f"    {r['engine']:<8} {r['hand']:<8} {r['scoop']:<3} "
+                         f"{r['trials_per_s_per_core']:6.2f} trials/s/core ({r['trials']} trials, "
+                         f"{r['ms_per_trial']:.0f} ms/trial) -> {r['physics_ratio']:.3f}x "
+                         f"the raw physics steps")
     pools = result["pool"]
     if pools is None:
         lines.append("(c) pool scaling: skipped (one core)")
@@ -331,7 +377,9 @@ def format_report(result: dict) -> str:
             lines.append(f"    machine reference, a CPU-bound loop on {m['workers']} processes: speed-up "
                          f"{m['speedup']:.2f}x (the most a pool gets here)")
     for r in result.get("engine_ratios", []):
-        lines.append(f"{r['engine']} / {r['over']}, {r['hand']}: {r['trials_per_s_ratio']:.2f}x the trials/s/core")
+        training = r.get("training_trials_per_s_ratio")
+        lines.append(f"{r['engine']} / {r['over']}, {r['hand']}: {r['trials_per_s_ratio']:.2f}x the trials/s/core"
+                     + (f" ({BENCH_OBJECT}), {training:.2f}x on the training objects" if training else ""))
     return "\n".join(lines)
 
 
@@ -346,7 +394,8 @@ def run(quick: bool = False, solver=None, engines=("pybullet",)) -> dict:
 
     Returns:
         ``{"machine", "quick", "engines", "trials": [(a) per engine and hand], "env_overhead": [(b), hand still],
-        "grasp_overhead": [(b), one grasp], "pool": [(c) per engine, and MuJoCo's longer list] or None,
+        "grasp_overhead": [(b), one grasp], "training_trials": [(d) per engine and hand],
+        "pool": [(c) per engine, and MuJoCo's longer list] or None,
         "machine_scaling": (c)'s reference, when there are 2 cores}``; with two engines also ``"engine_ratios"``
         (trials/s/core of each engine over the first's, per hand).
     """
@@ -363,7 +412,7 @@ def run(quick: bool = False, solver=None, engines=("pybullet",)) -> dict:
     stamp = {k: v for e in engines for k, v in result_stamp(e).items()}
     result: dict = {"machine": machine_info(), "provenance": {**stamp, "lock": describe()["lock"]},
                     "quick": bool(quick), "physics": physics, "engines": engines, "trials": [],
-                    "env_overhead": [], "grasp_overhead": [], "pool": None}
+                    "env_overhead": [], "grasp_overhead": [], "training_trials": [], "pool": None}
     # Interleaved per hand, so that the engines' figures fall in the same stretch of the machine's load.
     for hand, scoop in BENCH_SCOOPS.items():
         for engine in engines:
@@ -373,6 +422,10 @@ def run(quick: bool = False, solver=None, engines=("pybullet",)) -> dict:
             result["env_overhead"].append(bench_env_overhead(hand, scoop, control_steps, repeats, solver, engine))
             result["grasp_overhead"].append(bench_grasp_overhead(hand, scoop, grasp_repeats, solver=solver,
                                                                  engine=engine))
+    per_object = 1 if quick else 3  # 10 or 30 trials: issue 24's "30 SSG trials on the training objects"
+    for hand, scoop in BENCH_SCOOPS.items():
+        for engine in engines:
+            result["training_trials"].append(bench_training_trials(hand, scoop, per_object, repeats, solver, engine))
     if result["machine"]["cores"] >= 2:
         sizes = [(e, pool_trials) for e in engines]
         if "mujoco" in engines:
@@ -382,8 +435,10 @@ def run(quick: bool = False, solver=None, engines=("pybullet",)) -> dict:
         result["machine_scaling"] = bench_machine_scaling()
     if len(engines) > 1:
         rate = {(r["engine"], r["hand"]): r["trials_per_s_per_core"] for r in result["trials"]}
+        training = {(r["engine"], r["hand"]): r["trials_per_s_per_core"] for r in result["training_trials"]}
         result["engine_ratios"] = [{"hand": hand, "engine": e, "over": engines[0],
-                                    "trials_per_s_ratio": rate[(e, hand)] / rate[(engines[0], hand)]}
+                                    "trials_per_s_ratio": rate[(e, hand)] / rate[(engines[0], hand)],
+                                    "training_trials_per_s_ratio": training[(e, hand)] / training[(engines[0], hand)]}
                                    for hand in BENCH_SCOOPS for e in engines[1:]]
     print(format_report(result))
     return result

@@ -93,3 +93,57 @@ def test_design_ga_bench_optimizes_the_quality_asked_and_reports_it(monkeypatch)
     text = design_bench.format_report({"quality": "force_margin", "evaluator": [], "ga": [row], "pool": []})
     assert "(e) GA per object-wall pair (force_margin)" in text
     assert "(gii)" in design_bench.format_report({"evaluator": [], "ga": [row], "pool": []})  # an old result file
+
+
+def test_timed_physics_times_the_raw_steps_of_worlds_built_inside_it():
+    # The clock must hold the physics steps' time alone: stepping takes longer than its steps, and a world built
+    # outside the block is not timed (its step function was bound before).
+    from scoop_gym.envs.scoop_grasp import ScoopGraspEnv
+    from scoop_gym.sim import timed_physics
+
+    for engine in ("pybullet", "mujoco"):
+        outside = ScoopGraspEnv(hand="ssg", scoop="OS", object="tea_box", engine=engine)
+        outside.reset(seed=0)
+        clock = [0.0]
+        with timed_physics(engine, clock):
+            inside = ScoopGraspEnv(hand="ssg", scoop="OS", object="tea_box", engine=engine)
+            inside.reset(seed=0)
+            clock[0] = 0.0  # the reset's settling steps count too; time a known stretch alone
+            step = inside.world.physics_step
+            t0 = time.perf_counter()
+            for _ in range(200):
+                step()
+            elapsed = time.perf_counter() - t0
+            before = clock[0]
+            outside_step = outside.world.physics_step
+            for _ in range(200):
+                outside_step()
+        assert 0.0 < before <= elapsed and clock[0] == before, engine
+        inside.close()
+        outside.close()
+        again = [0.0]
+        with timed_physics(engine, again):
+            pass
+        assert again == [0.0]
+
+
+def test_training_trials_bench_reports_trials_over_their_physics():
+    r = bench.bench_training_trials("ssg", "OS", per_object=1, repeats=1, engine="mujoco")
+    assert r["trials"] == 10 and r["objects"] == "training"  # one trial on each training object
+    assert r["physics_seconds"] > 0 and r["physics_ratio"] > 1.0  # a trial costs more than its raw physics
+    assert abs(r["trials_per_s_per_core"] - r["trials"] / r["seconds"]) < 1e-9
+
+
+def test_ppo_throughput_trains_the_leaderboard_rows_on_one_env():
+    from scoop_gym.agents.rl import throughput
+
+    r = throughput.bench_ppo("ssg", "mujoco", "scratch", steps=128, repeats=1)
+    assert (r["hand"], r["engine"], r["variant"], r["steps"]) == ("ssg", "mujoco", "scratch", 128)
+    assert r["env_steps_per_s_per_core"] > 0 and r["episodes"][0] >= 1
+    text = throughput.format_report({"ppo": [r], "target": {"target": 1000.0, "env_steps_per_s_per_core": 10.0,
+                                                            "met": False}})
+    assert "ssg      scratch" in text and "NOT met" in text
+    import pytest
+
+    with pytest.raises(ValueError, match="unknown PPO variant"):
+        throughput.bench_ppo("ssg", "mujoco", "distilled")

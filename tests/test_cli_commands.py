@@ -168,6 +168,14 @@ def test_bench_runs_at_the_physics_asked_and_writes_its_figures(tmp_path, monkey
     seen.clear()
     assert main(["bench", "--what", "design", "--quality", "force_margin"]) == 0
     assert seen == {"design": (False, "force_margin")}
+    # PPO's training rate on the engines asked.
+    from scoop_gym.agents.rl import throughput
+
+    monkeypatch.setattr(throughput, "run", lambda quick, engines: seen.update(rl=(quick, engines)) or {"ppo": []})
+    seen.clear()
+    assert main(["bench", "--what", "rl", "--quick", "--engine", "both", "--out", str(out)]) == 0
+    assert seen == {"rl": (True, ("pybullet", "mujoco"))}
+    assert set(json.loads(out.read_text())) == {"machine", "rl"}
 
 
 def test_validate_measures_memory_over_resets_and_asks_for_the_solver_given(tmp_path, monkeypatch, capsys):

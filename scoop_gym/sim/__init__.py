@@ -14,6 +14,8 @@ Nothing outside ``sim/bullet/`` imports PyBullet and nothing outside ``sim/mujoc
 
 from __future__ import annotations
 
+import contextlib
+
 ENGINES = ("pybullet", "mujoco")
 """The engines a world can run on; the first is the default (the design card's)."""
 
@@ -56,3 +58,35 @@ def make_world(engine: str = DEFAULT_ENGINE, gui: bool = False, settings=None):
     from scoop_gym.sim.mujoco import MujocoWorld
 
     return MujocoWorld(gui=gui, settings=settings)
+
+
+@contextlib.contextmanager
+def timed_physics(engine: str, clock: list[float]):
+    """Add the seconds ``engine``'s raw physics steps take (``stepSimulation``, ``mj_step``) to ``clock[0]``.
+
+    For benchmarks: a trial's time over its raw physics. Worlds bind their step function when they are built or
+    reset, so only worlds reset inside the block are timed, and the wrapper costs a little per step: time the
+    trials themselves outside the block.
+    """
+    engine = check_engine(engine)
+    if engine == "pybullet":
+        from scoop_gym.sim.bullet.world import timed_steps
+    else:
+        from scoop_gym.sim.mujoco.world import timed_steps
+    with timed_steps(clock):
+        yield clock
+
+
+def _timed(fn, clock: list[float]):
+    """``fn`` adding its run time to ``clock[0]``."""
+    import time
+
+    now = time.perf_counter
+
+    def timed(*args, **kwargs):
+        t0 = now()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            clock[0] += now() - t0
+    return timed
