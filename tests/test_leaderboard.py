@@ -191,12 +191,17 @@ def test_quick_run_results_rows(quick_run):
             assert lo <= s["p_improvement"] <= hi
         assert r["scores"] == r["splits"][r["split"]]["scores"]
         learned = r["kind"] == "learned"
-        assert len(r["seeds"]) == (2 if learned or r["policy"] in ("random", "ga", "cmaes", "random-search") else 1)
+        assert len(r["seeds"]) == (2 if learned or r["policy"] in ("random", "ga", "cmaes", "random-search",
+                                                                               "rollout-search", "ga-rerank") else 1)
         assert (r["env_steps"] > 0) == learned
     control = {r["policy"]: r for r in rows if r["track"] == "control" and r["engine"] == "mujoco"}
     assert set(control["ppo-residual"]["splits"]) == {"training", "heldout"}  # the generalization column
-    design = [r for r in rows if r["track"] == "design"]
-    assert all("cost" in r for r in design)
+    design = {r["policy"]: r for r in rows if r["track"] == "design" and r["engine"] == "mujoco"}
+    assert all("cost" in r for r in design.values())
+    # The methods that run trials while designing say how many; the quasi-static ones run none.
+    assert design["rollout-search"]["cost"]["trials_per_pair"] == 2  # quick: 2 designs x 1 trial
+    assert 1 <= design["ga-rerank"]["cost"]["trials_per_pair"] <= 2  # up to 2 candidates x 1 trial
+    assert design["ga"]["cost"]["trials_per_pair"] == 0 and design["ga-rerank"]["cost"]["evaluations_per_pair"] > 0
     # The PyBullet column: the references and each track's best learned row, nothing else.
     for track in ("control", "select", "design"):
         mine = [r for r in rows if r["track"] == track]
@@ -269,3 +274,16 @@ def test_a_second_writer_is_refused(quick_run):
 
     with exclusive_run(quick_run), pytest.raises(RunLockedError):
         run_leaderboard(quick_run, quick=True, tracks="control", hands="ssg", progress=False)
+
+
+def test_the_recorder_keeps_the_best_distinct_feasible_points():
+    from scoop_gym.agents.leaderboard.design import _Recorder
+
+    def objective(U):
+        return U[:, 0].copy(), U[:, 1] > 0.5
+
+    rec = _Recorder(objective)
+    rec(np.array([[0.9, 0.1], [0.8, 0.9], [0.3, 0.7]]))
+    rec(np.array([[0.8, 0.9], [0.5, 0.6]]))  # a point seen before counts once
+    assert [u.tolist() for u in rec.best(2)] == [[0.8, 0.9], [0.5, 0.6]]  # 0.9 is infeasible
+    assert len(rec.best(10)) == 3 and _Recorder(objective).best(3) == []

@@ -12,6 +12,7 @@ from scoop_gym.design.space import from_unit_cube, scoop_of
 from scoop_gym.grasp.quality import DEFAULT_QUALITY
 from scoop_gym.grasp.topgrasp import NOMINAL_GAP, TopGraspEvaluator
 from scoop_gym.objects import ObjectSpec
+from scoop_gym.sim import DEFAULT_ENGINE
 from scoop_gym.trials import pair_success_rate
 
 OBJECTIVES = ("gii", "rollout")
@@ -51,17 +52,20 @@ class RolloutObjective:
         wall_angle: γc in the object's frame, rad.
         trials: dynamic trials per design.
         seed: seed of trial 0.
+        engine: the physics engine of the trials (default PyBullet, the design card's).
     """
 
-    def __init__(self, hand: str, obj: ObjectSpec, wall_angle: float, trials: int = 3, seed: int = 0):
+    def __init__(self, hand: str, obj: ObjectSpec, wall_angle: float, trials: int = 3, seed: int = 0,
+                 engine: str = DEFAULT_ENGINE):
         if trials < 1:
             raise ValueError(f"rollout trials must be >= 1, got {trials}")
         self.hand, self.obj, self.wall_angle = hand, obj, float(wall_angle)
-        self.trials, self.seed = int(trials), int(seed)
+        self.trials, self.seed, self.engine = int(trials), int(seed), engine
 
     def success_rate(self, x: np.ndarray) -> float:
         """Fraction of successful trials of the design vector ``x`` (SI)."""
-        return pair_success_rate(self.hand, scoop_of(x), self.obj, self.wall_angle, self.trials, self.seed)
+        return pair_success_rate(self.hand, scoop_of(x), self.obj, self.wall_angle, self.trials, self.seed,
+                                 engine=self.engine)
 
     def __call__(self, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X = from_unit_cube(U)

@@ -11,8 +11,14 @@ the method spent to design it (0 evaluations for a fixed scoop and for the amort
 Methods: ``original`` (the hand's own scoop: OS, or none), ``best-catalog`` (the catalog scoop with the best
 dynamic success on the ``catalog_pairs``, then used everywhere; its selection trials are recorded),
 ``ga`` / ``cmaes`` / ``random`` (:func:`~scoop_gym.agents.design.runner.design_pair` on the quasi-static
-objective; ``random`` at the GA's per-pair evaluations with ``budget_match``), and a trained designer (a
-``ScoopDesign-v0`` policy: one forward pass per pair).
+objective; ``random`` at the GA's per-pair evaluations with ``budget_match``), ``rollout-search`` (random search
+on the success rate of a few scripted trials of each candidate, on the unit's engine), ``ga-rerank`` (the GA, then
+its best distinct feasible candidates re-ranked by a few trials each on the unit's engine), and a trained designer
+(a ``ScoopDesign-v0`` policy: one forward pass per pair).
+
+The trials a method runs while designing are seeded ``SEARCH_SEED_BASE · (seed + 1) + 1000 · pair + k``, apart from
+the evaluation's (``eval_seed · 100000 + ...``, 10,000,000 and up at the protocol's seed 100), so no method sees
+the trials it is scored on; they count in its cost as ``trials`` per pair.
 """
 
 from __future__ import annotations
@@ -23,6 +29,8 @@ import time
 import numpy as np
 
 DESIGN_KEYS = ("dx", "dy", "length", "width", "gamma_s", "gamma_h")
+SEARCH_SEED_BASE = 1_000_000
+"""Seeds of the trials run while designing (see the module's docstring)."""
 
 
 def make_pairs(cfg: dict, seed: int):
@@ -76,7 +84,100 @@ def _optimize(hand: str, optimizer: str, settings: dict, seed: int, pairs, budge
     for i, pair in enumerate(pairs):
         row = design_pair(s, pair, None if budgets is None else int(budgets[i]))
         out.append({"x": [float(row[k]) for k in DESIGN_KEYS], "evaluations": int(row["evaluations"]),
-                    "seconds": float(row["seconds"]), "feasible": bool(row["feasible"])})
+                    "trials": 0, "seconds": float(row["seconds"]), "feasible": bool(row["feasible"])})
+    return out
+
+
+def _search_seed(seed: int, pair) -> int:
+    return SEARCH_SEED_BASE * (int(seed) + 1) + 1000 * pair.index
+
+
+def _design_record(x, evaluations: int, seconds: float, feasible: bool, trials: int = 0) -> dict:
+    from scoop_gym.design.space import from_unit_cube
+
+    return {"x": [float(v) for v in from_unit_cube(np.asarray(x, dtype=float))], "evaluations": int(evaluations),
+            "trials": int(trials), "seconds": float(seconds), "feasible": bool(feasible)}
+
+
+def _rollout_search(hand: str, settings: dict, seed: int, pairs, engine: str) -> list[dict]:
+    """Random search on the success rate of ``trials`` scripted trials per candidate (common random numbers)."""
+    from scoop_gym.agents.design import optimizers
+    from scoop_gym.agents.design.objectives import RolloutObjective
+
+    from scoop_gym.design.space import SPACE_DIM
+
+    budget, batch, trials = int(settings["budget"]), int(settings.get("population", settings["budget"])), \
+        int(settings["trials"])
+    out = []
+    for pair in pairs:
+        start = time.perf_counter()
+        rng = np.random.default_rng(np.random.SeedSequence([int(seed), pair.index]))
+        objective = RolloutObjective(hand, pair.obj, pair.wall_angle, trials, seed=_search_seed(seed, pair),
+                                     engine=engine)
+        result = optimizers.random_search(objective, SPACE_DIM, rng, budget=budget, batch=batch)
+        out.append(_design_record(result.x, result.evaluations, time.perf_counter() - start, result.feasible,
+                                  result.evaluations * trials))
+    return out
+
+
+class _Recorder:
+    """A batch objective that keeps every point it scores (unit cube), with its score and feasibility."""
+
+    def __init__(self, objective):
+        self.objective, self.points, self.scores, self.feasible = objective, [], [], []
+
+    def __call__(self, U: np.ndarray):
+        scores, feasible = self.objective(U)
+        self.points.append(np.array(U, dtype=float, ndmin=2))
+        self.scores.append(np.asarray(scores, dtype=float))
+        self.feasible.append(np.asarray(feasible, dtype=bool))
+        return scores, feasible
+
+    def best(self, k: int) -> list[np.ndarray]:
+        """The ``k`` highest-scoring distinct feasible points (fewer if fewer exist), best first."""
+        if not self.points:
+            return []
+        U, scores, ok = np.concatenate(self.points), np.concatenate(self.scores), np.concatenate(self.feasible)
+        order = [i for i in np.argsort(-scores, kind="stable") if ok[i]]
+        picked: list[np.ndarray] = []
+        for i in order:
+            if not any(np.array_equal(U[i], p) for p in picked):
+                picked.append(U[i])
+            if len(picked) == k:
+                break
+        return picked
+
+
+def _ga_rerank(hand: str, settings: dict, seed: int, pairs, engine: str) -> list[dict]:
+    """The GA on the quasi-static objective, then its ``candidates`` best distinct feasible points re-ranked by
+    ``trials`` scripted trials each (the same trials for every candidate); the GA's own winner where none is
+    feasible. Ties keep the quasi-static order."""
+    from scoop_gym.agents.design import optimizers
+    from scoop_gym.agents.design.objectives import QuasiStaticObjective
+
+    from scoop_gym.design.space import SPACE_DIM, from_unit_cube, scoop_of
+    from scoop_gym.grasp.quality import DEFAULT_QUALITY
+    from scoop_gym.trials import pair_success_rate
+
+    k, trials = int(settings["candidates"]), int(settings["trials"])
+    out = []
+    for pair in pairs:
+        start = time.perf_counter()
+        rng = np.random.default_rng(np.random.SeedSequence([int(seed), pair.index]))
+        recorder = _Recorder(QuasiStaticObjective(hand, pair.obj, pair.wall_angle,
+                                                  quality=settings.get("quality", DEFAULT_QUALITY)))
+        result = optimizers.genetic_algorithm(recorder, SPACE_DIM, rng, population=int(settings["population"]),
+                                              stall_generations=int(settings["stall_generations"]),
+                                              tolerance=float(settings["tolerance"]))
+        candidates = recorder.best(k)
+        if not candidates:
+            out.append(_design_record(result.x, result.evaluations, time.perf_counter() - start, result.feasible))
+            continue
+        rates = [pair_success_rate(hand, scoop_of(from_unit_cube(u)), pair.obj, pair.wall_angle, trials,
+                                   seed=_search_seed(seed, pair), engine=engine) for u in candidates]
+        best = int(np.argmax(rates))  # the first of equals: the higher quasi-static score
+        out.append(_design_record(candidates[best], result.evaluations, time.perf_counter() - start, True,
+                                  len(candidates) * trials))
     return out
 
 
@@ -104,6 +205,10 @@ def reference_designs(spec: dict, budget_record: dict | None = None) -> tuple[li
                               ev["seed"])
         per_pair = choice["seconds"] / len(pairs)
         return [{"scoop": choice["scoop"], "evaluations": 0, "seconds": per_pair} for _ in pairs], {"choice": choice}
+    if policy == "rollout-search":
+        return _rollout_search(hand, dict(row["settings"]), spec["seed"], pairs, spec["engine"]), {}
+    if policy == "ga-rerank":
+        return _ga_rerank(hand, dict(row["settings"]), spec["seed"], pairs, spec["engine"]), {}
     budgets = None
     if row.get("budget_match") is not None:
         if budget_record is None:
@@ -149,4 +254,5 @@ def score(spec: dict, designs: list[dict], engine: str) -> dict[str, dict]:
     return {"heldout": {"episodes": len(pairs), "values": values, "objects": [p.obj.name for p in pairs],
                         "trials_per_pair": int(ev["pairs"]["trials"]), "seconds": time.perf_counter() - start,
                         "evaluations_per_pair": float(np.mean([d["evaluations"] for d in designs])),
+                        "design_trials_per_pair": float(np.mean([d.get("trials", 0) for d in designs])),
                         "design_seconds_per_pair": float(np.mean([d["seconds"] for d in designs]))}}

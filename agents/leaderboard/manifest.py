@@ -30,7 +30,7 @@ TRACKS = ("control", "select", "design")
 REFERENCE_POLICIES = {
     "control": ("random", "scripted"),
     "select": ("random", "best-constant", "nearest-grid", "cnn", "oracle"),
-    "design": ("original", "best-catalog", "ga", "cmaes", "random"),
+    "design": ("original", "best-catalog", "ga", "cmaes", "random", "rollout-search", "ga-rerank"),
 }
 """The reference policies each track's runner knows (:mod:`.episodes`, :mod:`.design`)."""
 

@@ -189,6 +189,20 @@ tracks:
         stochastic: true
         label: random search at the GA's budget
         budget_match: ga         # per pair, the evaluations the GA row spent on it (same seed)
+      - id: rollout-search
+        kind: reference
+        policy: rollout-search
+        stochastic: true
+        label: random search on the rollout objective (24 designs x 2 trials per pair)
+        settings: {budget: 24, population: 24, trials: 2}
+        quick: {settings: {budget: 2, population: 2, trials: 1}}
+      - id: ga-rerank
+        kind: reference
+        policy: ga-rerank
+        stochastic: true
+        label: GA, its 5 best candidates re-ranked by 3 trials each
+        settings: {population: 100, stall_generations: 3, tolerance: 0.001, candidates: 5, trials: 3}
+        quick: {settings: {population: 12, stall_generations: 1, candidates: 2, trials: 1}}
       - id: ppo
         kind: learned
         algo: ppo
@@ -196,6 +210,13 @@ tracks:
         hyperparams: {file: ScoopDesign-v0.yml, section: ppo}
         steps: 100000
         quick: {steps: 128}
+      - id: ppo-rollout
+        kind: learned
+        algo: ppo
+        label: PPO amortized designer, rollout reward (one trial per step)
+        hyperparams: {file: ScoopDesign-v0.yml, section: ppo, overrides: {env_kwargs: {objects: design, objective: rollout, rollout_trials: 1}, success_key: rollout_success}}
+        steps: 20000
+        quick: {steps: 32, overrides: {n_steps: 16, batch_size: 16}}
       - id: sac
         kind: learned
         algo: sac

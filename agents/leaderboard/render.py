@@ -54,7 +54,7 @@ def _table(results: dict, track: str, hand: str) -> list[str]:
     head = ["policy", "seeds", f"{splits[0]} IQM [CI]", "mean [CI]", f"P(> {ref}) [CI]"]
     head += [f"{s} IQM [CI]" for s in splits[1:]] + [f"{e} IQM [CI]" for e in engines[1:]]
     if track == "design":
-        head += ["evaluations / pair", "s / pair"]
+        head += ["evaluations / pair", "design trials / pair", "s / pair"]
     head += ["env steps / seed", "wall / seed"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in main:
@@ -66,7 +66,8 @@ def _table(results: dict, track: str, hand: str) -> list[str]:
             t = other.get((r["policy"], e))
             cells.append(_ci(t["iqm"], t["iqm_ci95"]) if t else "–")
         if track == "design":
-            cells += [f"{r['cost']['evaluations_per_pair']:.0f}", f"{r['cost']['seconds_per_pair']:.2f}"]
+            cells += [f"{r['cost']['evaluations_per_pair']:.0f}", f"{r['cost'].get('trials_per_pair', 0.0):.0f}",
+                      f"{r['cost']['seconds_per_pair']:.2f}"]
         cells += [f"{r['env_steps']:,.0f}", _seconds(r["wall_seconds"])]
         lines.append("| " + " | ".join(cells) + " |")
     return lines

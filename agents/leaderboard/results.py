@@ -93,6 +93,7 @@ def _row(plan: Plan, units: list[Unit], records: list[dict], scores: dict, refer
     if units[0].track == "design":
         h = [r["splits"][primary] for r in records]
         row["cost"] = {"evaluations_per_pair": float(np.mean([s["evaluations_per_pair"] for s in h])),
+                       "trials_per_pair": float(np.mean([s.get("design_trials_per_pair", 0.0) for s in h])),
                        "seconds_per_pair": float(np.mean([s["design_seconds_per_pair"] for s in h]))}
     return row
 

@@ -67,7 +67,8 @@ class ScoopDesignEnv(gym.Env, EzPickle):
     - ``engine``: the physics engine of the rollout objective's trials, ``"pybullet"`` (default) or ``"mujoco"``.
 
     ``info`` holds ``feasible``, ``reason``, ``quality``, ``alignment`` (Δγ, rad), the design
-    (SI) and the pair.
+    (SI) and the pair; with ``objective="rollout"`` also ``rollout_success``, the trials' success rate (the
+    reward).
 
     ## Version History
     - v0: initial release. Since then, without a version bump (rewards and episodes unchanged): registered
@@ -146,6 +147,8 @@ class ScoopDesignEnv(gym.Env, EzPickle):
                 "quality": verdict.quality, "alignment": verdict.alignment,
                 "design": {**scoop_of(x).to_dict(), "gamma_h": float(x[5])},
                 "objective": self.objective}
+        if self.objective == "rollout":
+            info["rollout_success"] = float(reward)  # the trials' success rate: the learning curve's measure
         obs = self._features(obj, angle)
         return obs, float(reward), True, False, info
 
