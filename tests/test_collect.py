@@ -82,6 +82,8 @@ def test_collect_train_select_from_the_command_line(tmp_path, capsys):
     data, model = tmp_path / "data", tmp_path / "selector.pt"
     assert main(["collect", "--hand", "ssg", "--scoops", "OS,1A", "--objects", "drink_can,large_box",
                  "--entries", "2", "--trials", "1", "--augment", "1", "--workers", "1", "--out", str(data)]) == 0
+    labels = json.loads((data / "labels.json").read_text())  # the label summary collect writes beside the data
+    assert labels["scenes"] == 4 and labels["scoops"] == ["OS", "1A"] and labels["trials_per_scoop"] == 1
     assert main(["train-selector", str(data), "--out", str(model), "--epochs", "3", "--batch-size", "4"]) == 0
     _, meta = load_checkpoint(model)  # weights_only=True inside
     assert meta["hand"] == "ssg" and meta["scoop_names"] == ["OS", "1A"] and meta["scenes"] == 4
@@ -109,3 +111,16 @@ def test_dataset_order_does_not_depend_on_the_order_entries_finished(tmp_path):
     a, b = load_dataset(tmp_path / "a"), load_dataset(tmp_path / "b")
     np.testing.assert_array_equal(a.X, b.X)
     np.testing.assert_array_equal(a.objects, b.objects)
+
+
+def test_label_summary_counts_ties_and_single_best_scoops(tmp_path):
+    from fake_datasets import write_dataset
+    from scoop_gym.agents.selector.data import label_report, label_summary
+
+    folder = write_dataset(tmp_path / "d", ["A", "B", "C"], [("x", [3, 3, 3]), ("y", [0, 2, 1]), ("z", [1, 2, 2]),
+                                                              ("w", [3, 0, 0])], trials=3)
+    s = label_summary(folder)
+    assert s["scenes"] == 4 and s["scenes_all_equal"] == 1 and s["scenes_single_best"] == 2  # y (B) and w (A)
+    assert s["single_best"] == {"A": 1, "B": 1, "C": 0}
+    assert s["mean_success"] == {"A": 7 / 12, "B": 7 / 12, "C": 6 / 12}
+    assert "| scenes with a single best scoop | 2 (A 1, B 1) |" in label_report(s)

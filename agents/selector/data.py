@@ -91,3 +91,44 @@ def load_dataset(folder: str | os.PathLike) -> Dataset:
     return Dataset(np.asarray(X, dtype=np.float32)[:, None], np.asarray(Y, dtype=np.float32), np.asarray(groups),
                    np.asarray(objects), np.asarray(augmented), np.asarray(walls), np.asarray(yaws),
                    list(settings["scoops"]), settings["hand"], settings)
+
+
+LABELS_FILE = "labels.json"
+"""What ``scoop-gym collect`` writes beside the entries: :func:`label_summary` of the whole dataset."""
+
+
+def label_summary(folder: str | os.PathLike) -> dict:
+    """How much a dataset's labels tell its scoops apart, per scene (one row of ``entries.jsonl``).
+
+    Returns:
+        ``{"hand", "scoops", "scenes", "trials_per_scoop", "mean_success": {scoop: rate over every trial},
+        "scenes_all_equal": scenes where every scoop scored the same, "scenes_single_best": scenes where one scoop
+        scored strictly best, "single_best": {scoop: such scenes}}``.
+    """
+    folder = Path(folder)
+    settings = json.loads((folder / SETTINGS_FILE).read_text(encoding="utf-8"))
+    rows = sorted(read_entries(folder / ENTRIES_FILE), key=lambda row: row["key"])
+    if not rows:
+        raise ValueError(f"{folder}: no entries yet")
+    scoops = list(settings["scoops"])
+    successes = np.array([row["successes"] for row in rows], dtype=float)  # (scenes, scoops)
+    trials = np.array([row["trials"] for row in rows], dtype=float)
+    best = successes.max(axis=1, keepdims=True)
+    leaders = successes == best
+    single = leaders.sum(axis=1) == 1
+    return {"hand": settings["hand"], "scoops": scoops, "scenes": len(rows), "trials_per_scoop": int(trials.max()),
+            "mean_success": {s: float(successes[:, j].sum() / trials.sum()) for j, s in enumerate(scoops)},
+            "scenes_all_equal": int((successes == successes[:, :1]).all(axis=1).sum()),
+            "scenes_single_best": int(single.sum()),
+            "single_best": {s: int((single & leaders[:, j]).sum()) for j, s in enumerate(scoops)}}
+
+
+def label_report(summary: dict) -> str:
+    """The summary as a Markdown table, one row per measure."""
+    singles = ", ".join(f"{s} {k}" for s, k in sorted(summary["single_best"].items(), key=lambda kv: -kv[1]) if k)
+    rows = [("scenes", f"{summary['scenes']} ({summary['trials_per_scoop']} trials per scoop each)"),
+            ("mean success per scoop", " / ".join(f"{s} {r:.0%}" for s, r in summary["mean_success"].items())),
+            ("scenes where all scoops score the same", f"{summary['scenes_all_equal']} of {summary['scenes']}"),
+            ("scenes with a single best scoop",
+             f"{summary['scenes_single_best']}" + (f" ({singles})" if singles else ""))]
+    return "\n".join([f"| {summary['hand']} | |", "|---|---|", *(f"| {a} | {b} |" for a, b in rows)]) + "\n"

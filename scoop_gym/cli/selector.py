@@ -53,7 +53,13 @@ def cmd_collect(args: argparse.Namespace) -> int:
     with exclusive_run(args.out):  # one writer per dataset folder: two would append every scene twice
         n = collect(settings, args.out, workers=args.workers or default_workers(), progress=True,
                     backend=args.backend, address=args.address)
-    print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}")
+    from scoop_gym.agents.selector.data import LABELS_FILE, label_report, label_summary
+    from scoop_gym.atomic import atomic_write_json
+
+    summary = label_summary(args.out)
+    atomic_write_json(Path(args.out) / LABELS_FILE, summary)
+    print(label_report(summary))
+    print(f"{n} scenes -> {Path(args.out) / 'entries.jsonl'}; label summary -> {Path(args.out) / LABELS_FILE}")
     return 0
 
 
