@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from scoop_gym.atomic import atomic_write_bytes, atomic_write_text
+from scoop_gym.atomic import atomic_write_bytes, atomic_write_json, atomic_write_text
 from scoop_gym.design import NO_SCOOP_NAME, ORIGINAL_SCOOP, check_hand
 from scoop_gym.objects import resolve_objects
 
@@ -109,6 +109,7 @@ def run_pipeline(hand: str, out: str | Path, quick: bool = False, seed: int = 0,
             out / "novel-data", workers=workers, progress=progress)
     result = evaluate_selection(fit.model, data, load_dataset(out / "novel-data"), reference=original)
     selection_md = report(result)
+    atomic_write_json(out / "novel-data" / "selection" / "selection.json", result)  # as evaluate-selector writes
     atomic_write_text(out / "novel-data" / "selection" / "selection.md", selection_md)
     done("novel")
     step("experiments")

@@ -14,6 +14,7 @@ def test_pipeline_runs_every_step_and_resumes(tmp_path):
     assert result["pairs"] == 4 and result["k"] >= 1
     for path in ("design/designs.jsonl", "design/catalog/catalog.json", "data/entries.jsonl", "selector.pt",
                  "selector.png", "novel-data/entries.jsonl", "novel-data/selection/selection.md",
+                 "novel-data/selection/selection.json",
                  "novel-data/exp2/report.md", "novel-data/exp2/result.png", "report.md"):
         assert (tmp_path / path).is_file(), path
     _, meta = load_checkpoint(tmp_path / "selector.pt")

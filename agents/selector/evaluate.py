@@ -157,6 +157,16 @@ def plot_png(result: dict) -> bytes:
     return buf.getvalue()
 
 
+def _method_label(method: str, r: dict) -> str:
+    """The method's name, with what the CNN and the constant choice picked (the others' picks say little)."""
+    picks = {s: k for s, k in sorted((r.get("picks") or {}).items(), key=lambda kv: -kv[1]) if k}
+    if not picks or method not in ("selector (CNN)", "best on average"):
+        return method
+    if len(picks) == 1:
+        return f"{method} (always {next(iter(picks))})"
+    return f"{method} (picks {', '.join(f'{s} {k}' for s, k in picks.items())})"
+
+
 def report(result: dict) -> str:
     """The result as Markdown."""
     lines = [f"# Scoop selection on new scenes — {result['hand']}", "",
@@ -165,7 +175,7 @@ def report(result: dict) -> str:
              f"{', '.join(result['scoops'])}.", "",
              "| method | top-1 agreement with the oracle | mean regret | mean success |", "|---|---|---|---|"]
     for method, r in result["methods"].items():
-        lines.append(f"| {method} | {r['agreement']:.0%} | {r['regret']:.3f} | {r['success']:.0%} |")
+        lines.append(f"| {_method_label(method, r)} | {r['agreement']:.0%} | {r['regret']:.3f} | {r['success']:.0%} |")
     lines += ["", "Per object: measured success per scoop, with the CNN's prediction in brackets; does the CNN's top "
                   "pick succeed most?", "",
               "| object | scenes | oracle | selector | " + " | ".join(result["scoops"]) + " | top pick best |",

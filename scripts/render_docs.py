@@ -1,0 +1,97 @@
+"""Re-render the blocks of docs/*.md that come from a committed results file, so a page cannot drift from its data.
+
+A block is
+
+    <!-- rendered: KIND FILE -->
+    ...what RENDERERS[KIND] makes of FILE (a JSON path relative to the repository)...
+    <!-- /rendered -->
+
+KINDs: ``exp1`` and ``versus`` (the ``result.json`` of ``scoop-gym experiment 1`` and of ``experiment 2|3``),
+``selection`` (the ``selection.json`` of ``scoop-gym evaluate-selector``: its methods table and the comparison with
+the reference), ``labels`` (the ``labels.json`` that ``scoop-gym collect`` writes beside a dataset). Each renders
+with the command's own report function, less its heading.
+
+    python scripts/render_docs.py          # rewrite the blocks in place
+    python scripts/render_docs.py --check  # exit 1 if a page differs from its rendering (tests/test_docs_tables.py)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BLOCK = re.compile(r"(<!-- rendered: (\S+) (\S+) -->\n)(.*?)(<!-- /rendered -->)", flags=re.S)
+
+
+def _body(report: str) -> str:
+    """A report without its ``# heading`` line and the blank line after it."""
+    lines = report.splitlines()
+    if lines and lines[0].startswith("# "):
+        lines = lines[2:] if len(lines) > 1 and not lines[1].strip() else lines[1:]
+    return "\n".join(lines).strip() + "\n"
+
+
+def _exp1(result: dict) -> str:
+    from scoop_gym.agents.experiments.experiments import exp1_report
+
+    return _body(exp1_report(result))
+
+
+def _versus(result: dict) -> str:
+    from scoop_gym.agents.experiments.experiments import versus_report
+
+    return _body(versus_report(result))
+
+
+def _selection(result: dict) -> str:
+    from scoop_gym.agents.selector.evaluate import report
+
+    text = _body(report(result))
+    head, _, rest = text.partition("\n\nPer object:")  # the per-object table repeats Exp 1's view: left out
+    tail = [p for p in rest.split("\n\n") if p.startswith("Selected scoop against")]
+    return "\n\n".join([head.strip(), *tail]).strip() + "\n"
+
+
+def _labels(summary: dict) -> str:
+    from scoop_gym.agents.selector.data import label_report
+
+    return label_report(summary)
+
+
+RENDERERS = {"exp1": _exp1, "versus": _versus, "selection": _selection, "labels": _labels}
+
+
+def render_page(text: str, root: Path = ROOT) -> str:
+    """``text`` with every block re-rendered from its file."""
+    def one(match: re.Match) -> str:
+        opening, kind, source, _, closing = match.groups()
+        if kind not in RENDERERS:
+            raise ValueError(f"unknown rendered block kind {kind!r}; valid: {', '.join(RENDERERS)}")
+        result = json.loads((root / source).read_text(encoding="utf-8"))
+        return opening + RENDERERS[kind](result) + closing
+    return BLOCK.sub(one, text)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="only compare; exit 1 on a difference")
+    args = parser.parse_args(argv)
+    stale = []
+    for page in sorted((ROOT / "docs").glob("*.md")):
+        text = page.read_text(encoding="utf-8")
+        new = render_page(text)
+        if new != text:
+            stale.append(page.name)
+            if not args.check:
+                page.write_text(new, encoding="utf-8")
+    if stale:
+        print(("differs from its data: " if args.check else "re-rendered: ") + ", ".join(stale))
+    return 1 if stale and args.check else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
