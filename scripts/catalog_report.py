@@ -20,20 +20,17 @@ def members(group: str, scoops: set[str]) -> list[str]:
     return [s for s in group.split(",") if s in scoops]
 
 
-def main(argv: list[str]) -> int:
-    if len(argv) < 2:
-        print(__doc__, file=sys.stderr)
-        return 2
-    rows = json.load(open(argv[0], encoding="utf-8"))
+def table(results: str, groups: list[str]) -> str:
+    """The catalogs' success as a Markdown table."""
+    rows = json.load(open(results, encoding="utf-8"))
     rate = {(r["scoop"], r["object"]): (r["successes"], r["trials"]) for r in rows}
     scoops = {r["scoop"] for r in rows}
     objects = sorted({r["object"] for r in rows})
-    print("| catalog | scoops | mean success [95% CI] | best scoop per object | trials |")
-    print("|---|---|---|---|---|")
-    for group in argv[1:]:
+    lines = ["| catalog | scoops | mean success [95% CI] | best scoop per object | trials |", "|---|---|---|---|---|"]
+    for group in groups:
         names = members(group, scoops)
         if not names:
-            print(f"| {group} | (none in the results) | — | — | — |")
+            lines.append(f"| {group} | (none in the results) | — | — | — |")
             continue
         per_object = defaultdict(list)
         total_ok = total_n = 0
@@ -45,8 +42,16 @@ def main(argv: list[str]) -> int:
                     total_ok, total_n = total_ok + ok, total_n + n
         best = statistics.mean(max(v) for v in per_object.values())
         lo, hi = wilson_interval(total_ok, total_n)
-        print(f"| {group.rstrip('-') if group.endswith('-') else group} | {', '.join(names)} | "
-              f"{total_ok / total_n:.0%} [{lo:.0%}, {hi:.0%}] | {best:.0%} | {total_n} |")
+        lines.append(f"| {group.rstrip('-') if group.endswith('-') else group} | {', '.join(names)} | "
+                     f"{total_ok / total_n:.0%} [{lo:.0%}, {hi:.0%}] | {best:.0%} | {total_n} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    print(table(argv[0], argv[1:]), end="")
     return 0
 
 

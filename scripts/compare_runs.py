@@ -11,27 +11,32 @@ from pathlib import Path
 from scoop_gym.agents.design.runner import DESIGNS_FILE, read_designs
 
 
-def main(runs: list[str]) -> int:
-    if len(runs) < 2:
-        print(__doc__, file=sys.stderr)
-        return 2
+def table(runs: list[str]) -> str:
+    """The comparison as a Markdown table."""
     rows = [{r["pair"]: r for r in read_designs(Path(run) / DESIGNS_FILE)} for run in runs]
     base = rows[0]
-    print("| run | pairs | median objective | first run's median on these pairs | first run better on | ties "
-          "| median evaluations |")
-    print("|---|---|---|---|---|---|---|")
+    lines = ["| run | pairs | median objective | first run's median on these pairs | first run better on | ties "
+             "| median evaluations |", "|---|---|---|---|---|---|---|"]
     for run, other in zip(runs, rows, strict=True):
         common = [k for k in other if k in base]
         if not common:
-            print(f"| {run} | 0 | — | — | — | — | — |")
+            lines.append(f"| {run} | 0 | — | — | — | — | — |")
             continue
         mine = [other[k]["objective"] for k in common]
         ref = [base[k]["objective"] for k in common]
         better = sum(a > b + 1e-9 for a, b in zip(ref, mine, strict=True))
         ties = sum(abs(a - b) <= 1e-9 for a, b in zip(ref, mine, strict=True))
         evals = statistics.median(other[k]["evaluations"] for k in common)
-        print(f"| {run} | {len(common)} | {statistics.median(mine):.3f} | {statistics.median(ref):.3f} | {better} "
-              f"| {ties} | {evals:.0f} |")
+        lines.append(f"| {run} | {len(common)} | {statistics.median(mine):.3f} | {statistics.median(ref):.3f} "
+                     f"| {better} | {ties} | {evals:.0f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(runs: list[str]) -> int:
+    if len(runs) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    print(table(runs), end="")
     return 0
 
 

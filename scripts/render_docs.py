@@ -8,8 +8,10 @@ A block is
 
 KINDs: ``exp1`` and ``versus`` (the ``result.json`` of ``scoop-gym experiment 1`` and of ``experiment 2|3``),
 ``selection`` (the ``selection.json`` of ``scoop-gym evaluate-selector``: its methods table and the comparison with
-the reference), ``labels`` (the ``labels.json`` that ``scoop-gym collect`` writes beside a dataset). Each renders
-with the command's own report function, less its heading.
+the reference), ``labels`` (the ``labels.json`` that ``scoop-gym collect`` writes beside a dataset), each rendered
+with the command's own report function, less its heading; and ``table`` (``FILE#NAME``: one Markdown table of a
+file of several, such as the ``docs/design/tables.json`` that ``scripts/design_tables.py`` builds from the design
+study's run folders).
 
     python scripts/render_docs.py          # rewrite the blocks in place
     python scripts/render_docs.py --check  # exit 1 if a page differs from its rendering (tests/test_docs_tables.py)
@@ -62,7 +64,11 @@ def _labels(summary: dict) -> str:
     return label_report(summary)
 
 
-RENDERERS = {"exp1": _exp1, "versus": _versus, "selection": _selection, "labels": _labels}
+def _table(entry: dict) -> str:
+    return entry["markdown"]
+
+
+RENDERERS = {"exp1": _exp1, "versus": _versus, "selection": _selection, "labels": _labels, "table": _table}
 
 
 def render_page(text: str, root: Path = ROOT) -> str:
@@ -71,7 +77,12 @@ def render_page(text: str, root: Path = ROOT) -> str:
         opening, kind, source, _, closing = match.groups()
         if kind not in RENDERERS:
             raise ValueError(f"unknown rendered block kind {kind!r}; valid: {', '.join(RENDERERS)}")
-        result = json.loads((root / source).read_text(encoding="utf-8"))
+        path, _, name = source.partition("#")  # FILE#NAME: one entry of a file of several tables
+        result = json.loads((root / path).read_text(encoding="utf-8"))
+        if name:
+            if name not in result:
+                raise ValueError(f"{path} has no table {name!r}; it has {', '.join(result)}")
+            result = result[name]
         return opening + RENDERERS[kind](result) + closing
     return BLOCK.sub(one, text)
 
