@@ -76,4 +76,10 @@ def test_a_rendered_block_follows_its_file(tmp_path):
     import pytest
 
     with pytest.raises(ValueError, match="unknown rendered block kind"):
-        render.render_page("<!-- rendered: table r.json -->\n<!-- /rendered -->", root=tmp_path)
+        render.render_page("<!-- rendered: chart r.json -->\n<!-- /rendered -->", root=tmp_path)
+    # FILE#NAME: one table of a file of several, each stored with the command behind it
+    (tmp_path / "t.json").write_text(json.dumps({"a": {"command": "x", "markdown": "| a |\n|---|\n| 1 |\n"}}))
+    assert render.render_page("<!-- rendered: table t.json#a -->\nold\n<!-- /rendered -->", root=tmp_path) == \
+        "<!-- rendered: table t.json#a -->\n| a |\n|---|\n| 1 |\n<!-- /rendered -->"
+    with pytest.raises(ValueError, match="has no table 'b'"):
+        render.render_page("<!-- rendered: table t.json#b -->\n<!-- /rendered -->", root=tmp_path)
