@@ -42,7 +42,8 @@ def table(results: str, groups: list[str]) -> str:
                     total_ok, total_n = total_ok + ok, total_n + n
         best = statistics.mean(max(v) for v in per_object.values())
         lo, hi = wilson_interval(total_ok, total_n)
-        lines.append(f"| {group.rstrip('-') if group.endswith('-') else group} | {', '.join(names)} | "
+        label = group.rstrip("-") if group.endswith("-") and group not in scoops else group  # "1A-" may be a scoop
+        lines.append(f"| {label} | {', '.join(names)} | "
                      f"{total_ok / total_n:.0%} [{lo:.0%}, {hi:.0%}] | {best:.0%} | {total_n} |")
     return "\n".join(lines) + "\n"
 

@@ -209,6 +209,9 @@ def build(runs: Path) -> dict[str, dict[str, str]]:
         groups = tilted + [f"{name}-" for name in tilted]  # "1A-": the scoop of that name with γs negated
         add(f"gamma-{hand}", f"python scripts/catalog_report.py {results} {' '.join(groups)}",
             lambda results=results, groups=groups: catalogs.table(results, groups))
+    g = f"{runs}/ssg-gii"
+    add("stall-ssg", f"python scripts/compare_runs.py {g} {runs}/ssg-stall5",
+        lambda: compare.table([g, f"{runs}/ssg-stall5"]))
     add("bench-design", f"scoop-gym bench --what design --out {runs}/bench-design-full.json",
         lambda: bench_table(runs / "bench-design-full.json"))
     small = f"{runs}/ssg-small/results.json"

@@ -1,6 +1,6 @@
 """Where a trial's time goes, and what the physics levers buy (docs/results.md, throughput).
 
-    python scripts/physics_cost.py --trials 10
+    python scripts/physics_cost.py --trials 10 [--out FILE.json]
 
 Runs scripted SSG trials (`OS`, cracker box, seeds 0..N-1, one process) under each variant and times
 every ``stepSimulation`` inside ``env.step``:
@@ -86,6 +86,7 @@ def measure(hand: str, scoop: str, trials: int, iterations: int = 50, after_rese
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=10, help="trials per variant (default: 10)")
+    parser.add_argument("--out", default=None, help="also write the rows to this JSON file")
     args = parser.parse_args(argv)
     n = args.trials
     variants: list[tuple[str, str, str, dict]] = [
@@ -101,10 +102,17 @@ def main(argv: list[str] | None = None) -> int:
     variants += [(f"MLCP {name}", "ssg", "OS", {"after_reset": _engine(constraintSolverType=kind)})
                  for name, kind in (("PGS", pybullet.CONSTRAINT_SOLVER_LCP_PGS),
                                     ("Dantzig", pybullet.CONSTRAINT_SOLVER_LCP_DANTZIG))]
+    rows = []
     for label, hand, scoop, kwargs in variants:
         r = measure(hand, scoop, n, **kwargs)
+        rows.append({"variant": label, "hand": hand, "scoop": scoop, **r})
         print(f"{label:42s} {r['us_per_physics_step']:6.0f} us/physics step, physics {100 * r['physics_share']:3.0f} % "
               f"of env.step ({r['ms_per_env_step']:.2f} ms), successes {r['successes']}/{r['trials']}", flush=True)
+    if args.out:
+        from scoop_gym.atomic import atomic_write_json
+        from scoop_gym.bench import machine_info
+
+        atomic_write_json(args.out, {"machine": machine_info(), "trials": n, "rows": rows})
     return 0
 
 

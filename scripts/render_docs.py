@@ -11,7 +11,7 @@ KINDs: ``exp1`` and ``versus`` (the ``result.json`` of ``scoop-gym experiment 1`
 the reference), ``labels`` (the ``labels.json`` that ``scoop-gym collect`` writes beside a dataset), each rendered
 with the command's own report function, less its heading; and ``table`` (``FILE#NAME``: one Markdown table of a
 file of several, such as the ``docs/design/tables.json`` that ``scripts/design_tables.py`` builds from the design
-study's run folders).
+study's run folders), ``cylinders`` (the JSON of ``scripts/softhand_cylinders.py``).
 
     python scripts/render_docs.py          # rewrite the blocks in place
     python scripts/render_docs.py --check  # exit 1 if a page differs from its rendering (tests/test_docs_tables.py)
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import sys
 from pathlib import Path
@@ -64,11 +65,27 @@ def _labels(summary: dict) -> str:
     return label_report(summary)
 
 
+def _cylinders(rows: list[dict]) -> str:
+    """``scripts/softhand_cylinders.py``'s result: per cylinder its search, test scenes and the chosen pose."""
+    lines = ["| cylinder | gap | search (best pose) | test scenes | test scenes whose pose clears the wall | "
+             "pose x, y, z mm; γ deg | failures |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = r["pose"]
+        gap = "the scenes' (6–16 mm)" if r.get("gap") is None else f"{1e3 * r['gap']:.0f} mm"
+        lines.append(f"| {r['object']} | {gap} | {r['successes']}/{r['trials']} | "
+                     f"{r['test_successes']}/{r['test_trials']} | {r['test_trials_clear']}/{r['test_trials']} | "
+                     f"{round(1e3 * p['x'])}, {round(1e3 * p['y'])}, {round(1e3 * p['z'])}; "
+                     f"{round(math.degrees(p['yaw']))} | "
+                     f"{', '.join(r['failures']) or 'none'} |")
+    return "\n".join(lines) + "\n"
+
+
 def _table(entry: dict) -> str:
     return entry["markdown"]
 
 
-RENDERERS = {"exp1": _exp1, "versus": _versus, "selection": _selection, "labels": _labels, "table": _table}
+RENDERERS = {"exp1": _exp1, "versus": _versus, "selection": _selection, "labels": _labels, "table": _table,
+             "cylinders": _cylinders}
 
 
 def render_page(text: str, root: Path = ROOT) -> str:
