@@ -104,3 +104,14 @@ def markdown_table(rows: Sequence[dict]) -> str:
         cells = [f"{100 * cell[(s, o)]['success_rate']:.0f}%" if (s, o) in cell else "–" for o in objects]
         lines.append(f"| {s} | " + " | ".join(cells) + f" | **{100 * mean:.0f}%** |")
     return "\n".join(lines)
+
+
+def rates_differ(successes_a: int, successes_b: int, trials: int, alpha: float = 0.05) -> bool:
+    """Whether two success counts out of ``trials`` each differ at level ``alpha``: Fisher's exact test,
+    two-sided (the engine agreement's per-cell test, docs/engines.md)."""
+    from scipy.stats import fisher_exact  # imported here for the same reason as in wilson_interval
+
+    a, b, n = int(successes_a), int(successes_b), int(trials)
+    if not (0 <= a <= n and 0 <= b <= n):
+        raise ValueError(f"successes must lie in [0, {n}], got {a} and {b}")
+    return bool(fisher_exact([[a, n - a], [b, n - b]])[1] < alpha)

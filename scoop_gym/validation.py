@@ -218,7 +218,23 @@ def engine_table(result: dict) -> str:
                   f"Scoops that beat none: PyBullet {summary['pybullet']['beat_none']}, MuJoCo "
                   f"{summary['mujoco']['beat_none']}; the same best scoop on "
                   f"{100 * summary['same_best_scoop']:.0f} % of objects.", ""]
+    differ = _cells_that_differ(result)
+    if differ is not None:
+        lines += [f"Cells whose two rates differ (Fisher's exact test, two-sided, p < 0.05, "
+                  f"{result['trials_per_cell']} trials a cell): {differ[0]} of {differ[1]}.", ""]
     return "\n".join(lines)
+
+
+def _cells_that_differ(result: dict) -> tuple[int, int] | None:
+    """How many cells' engine rates differ by Fisher's exact test, of all cells; None without one trial count per
+    cell (files from before ``trials_per_cell``)."""
+    from scoop_gym.stats import rates_differ
+
+    n = result.get("trials_per_cell")
+    if not n:
+        return None
+    cells = result["cells"]
+    return sum(rates_differ(round(c["pybullet"] * n), round(c["mujoco"] * n), n) for c in cells), len(cells)
 
 
 def engine_plot(result: dict) -> bytes:

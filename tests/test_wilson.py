@@ -49,3 +49,13 @@ def test_no_trials_and_whole_numbers_held_in_floats():
 def test_impossible_counts_raise(k, n):
     with pytest.raises(ValueError):
         wilson_interval(k, n)
+
+
+def test_rates_differ_is_fishers_exact_test():
+    from scoop_gym.stats import rates_differ
+
+    assert rates_differ(20, 11, 20) and not rates_differ(20, 16, 20)  # p = 0.001 and 0.106
+    assert not rates_differ(0, 0, 20) and not rates_differ(20, 20, 20)  # equal counts never differ
+    assert rates_differ(0, 8, 20)  # p = 0.003
+    with pytest.raises(ValueError, match="successes must lie in"):
+        rates_differ(21, 3, 20)
