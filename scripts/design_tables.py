@@ -11,24 +11,19 @@ A folder that is missing leaves its tables out (the script says which).
 
 from __future__ import annotations
 
-import argparse
-import importlib.util
 import json
 import math
 import statistics
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+import catalog_report as catalogs  # the scripts beside this one
+import compare_runs as compare
+import table_file
+from table_file import TableFile
+
 HANDS = {"ssg": ("1A,1B,1C", "OS"), "softhand": ("2A,2B,2C,2D", "none")}
 SEEDS = range(6)
-
-
-def _script(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _median_pct(values: list[float], q: float) -> float:
@@ -173,16 +168,10 @@ def bench_table(path: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build(runs: Path) -> dict[str, dict[str, str]]:
+def build(runs: Path) -> TableFile:
     """Every table whose run folders exist: ``{name: {"command": ..., "markdown": ...}}``."""
-    compare, catalogs = _script("compare_runs"), _script("catalog_report")
-    out: dict[str, dict[str, str]] = {}
-
-    def add(name: str, command: str, make) -> None:
-        try:
-            out[name] = {"command": command, "markdown": make()}
-        except FileNotFoundError as missing:
-            print(f"{name}: skipped ({missing.filename} is missing)", file=sys.stderr)
+    out = TableFile()
+    add = out.add
 
     add("runs", f"scoop-gym design --hand HAND --objects design --orientations 6 --seed 0 [--quality force_margin] "
         f"--workers 2 --out {runs}/HAND-gii|fm", lambda: runs_table(runs))
@@ -221,16 +210,7 @@ def build(runs: Path) -> dict[str, dict[str, str]]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", default="runs/v5", help="the study's run folder (default: runs/v5)")
-    parser.add_argument("--out", default="docs/design/tables.json")
-    args = parser.parse_args(argv)
-    tables = build(Path(args.runs))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(tables, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
-    print(f"{len(tables)} tables -> {out}")
-    return 0
+    return table_file.main(build, __doc__.splitlines()[0], "docs/design/tables.json", argv)
 
 
 if __name__ == "__main__":

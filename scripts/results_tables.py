@@ -11,10 +11,12 @@ with its command. ``python scripts/render_docs.py`` puts them in the pages; a mi
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
+
+import table_file  # beside this script
+from table_file import TableFile
 
 HALF = 70
 """The solver study's trials per hand: the SSG's come first (``validation.AGREEMENT_CONDITIONS``)."""
@@ -108,14 +110,9 @@ def physics_cost_table(path: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build(runs: Path) -> dict[str, dict[str, str]]:
-    out: dict[str, dict[str, str]] = {}
-
-    def add(name: str, command: str, make) -> None:
-        try:
-            out[name] = {"command": command, "markdown": make()}
-        except FileNotFoundError as missing:
-            print(f"{name}: skipped ({missing.filename} is missing)", file=sys.stderr)
+def build(runs: Path) -> TableFile:
+    out = TableFile()
+    add = out.add
 
     add("solver", f"python scripts/solver_sensitivity.py --workers 2 --out {runs}/solver-study.json",
         lambda: solver_table(runs / "solver-study.json"))
@@ -136,16 +133,7 @@ def build(runs: Path) -> dict[str, dict[str, str]]:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", default="runs/v5", help="the folder of the output files (default: runs/v5)")
-    parser.add_argument("--out", default="docs/results/tables.json")
-    args = parser.parse_args(argv)
-    tables = build(Path(args.runs))
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(tables, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
-    print(f"{len(tables)} tables -> {out}")
-    return 0
+    return table_file.main(build, __doc__.splitlines()[0], "docs/results/tables.json", argv)
 
 
 if __name__ == "__main__":

@@ -17,8 +17,8 @@ its best distinct feasible candidates re-ranked by a few trials each on the unit
 (a ``ScoopDesign-v0`` policy: one forward pass per pair).
 
 The trials a method runs while designing are seeded ``SEARCH_SEED_BASE · (seed + 1) + 1000 · pair + k``, apart from
-the evaluation's (``eval_seed · 100000 + ...``, 10,000,000 and up at the protocol's seed 100), so no method sees
-the trials it is scored on; they count in its cost as ``trials`` per pair.
+the evaluation's (``eval_seed · 100000 + ...``, 10,000,000 and up at the protocol's seed 100; the manifest's seeds
+0–4 stay below it), so no method sees the trials it is scored on; they count in its cost as ``trials`` per pair.
 """
 
 from __future__ import annotations

@@ -70,11 +70,19 @@ def timed_physics(engine: str, clock: list[float]):
     """
     engine = check_engine(engine)
     if engine == "pybullet":
-        from scoop_gym.sim.bullet.world import timed_steps
+        from scoop_gym.sim.bullet.client import pybullet as module
+
+        name = "stepSimulation"
     else:
-        from scoop_gym.sim.mujoco.world import timed_steps
-    with timed_steps(clock):
+        from scoop_gym.sim.mujoco.world import mujoco as module
+
+        name = "mj_step"
+    raw = getattr(module, name)
+    setattr(module, name, _timed(raw, clock))
+    try:
         yield clock
+    finally:
+        setattr(module, name, raw)
 
 
 def _timed(fn, clock: list[float]):

@@ -8,7 +8,6 @@ keeps warm-starting caches that ``restoreState`` does not fully clear, see panda
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import math
 
@@ -23,19 +22,6 @@ from scoop_gym.sim.bullet.hand import BulletHand
 from scoop_gym.sim.settings import GRAVITY, SolverSettings
 from scoop_gym.sim.world import ContactReading, World
 
-
-@contextlib.contextmanager
-def timed_steps(clock: list[float]):
-    """Time every ``stepSimulation`` of the worlds built inside the block into ``clock[0]`` (seconds); see
-    :func:`scoop_gym.sim.timed_physics`."""
-    from scoop_gym.sim import _timed
-
-    raw = pybullet.stepSimulation
-    pybullet.stepSimulation = _timed(raw, clock)
-    try:
-        yield clock
-    finally:
-        pybullet.stepSimulation = raw
 
 class BulletWorld(World):
     """One PyBullet world (DIRECT or GUI) with named bodies: the PyBullet engine behind the envs.

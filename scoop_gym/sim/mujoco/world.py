@@ -7,8 +7,6 @@ rollout bit for bit on one build of MuJoCo and one CPU.
 
 from __future__ import annotations
 
-import contextlib
-
 import mujoco
 import numpy as np
 
@@ -22,19 +20,6 @@ OWNERS = ("none", "hand", "object", "table", "wall")
 _HAND, _OBJECT, _TABLE, _WALL = 1, 2, 3, 4
 
 
-
-@contextlib.contextmanager
-def timed_steps(clock: list[float]):
-    """Time every ``mj_step`` of the worlds built inside the block into ``clock[0]`` (seconds); see
-    :func:`scoop_gym.sim.timed_physics`."""
-    from scoop_gym.sim import _timed
-
-    raw = mujoco.mj_step
-    mujoco.mj_step = _timed(raw, clock)
-    try:
-        yield clock
-    finally:
-        mujoco.mj_step = raw
 
 class MujocoHand(Hand):
     """The hand in a compiled MuJoCo world: the wrist's target, the tendon motor, the readings."""
