@@ -42,7 +42,7 @@ def runs_table(runs: Path) -> str:
              "median GII | median Δγ (90th pct.) | s per pair, median (max) | median l, δx mm |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for hand in HANDS:
-        for quality, suffix in (("gii", "gii"), ("force_margin", "fm")):
+        for quality, suffix in (("gii", "gii"), ("force_margin", "fm"), ("ferrari_canny", "fc")):
             path = runs / f"{hand}-{suffix}" / DESIGNS_FILE
             if not path.is_file():
                 continue
@@ -107,10 +107,14 @@ def fidelity_table(folder: Path) -> str:
     return text[text.index("| measure |"):].strip() + "\n"
 
 
+RUN_LABELS = {"gii": "GII designs", "fm": "force-margin designs", "fc": "Ferrari–Canny designs"}
+"""The design runs of a hand (``runs/HAND-SUFFIX``) whose fidelity studies are compared pair by pair."""
+
+
 def paired_table(runs: Path, hand: str, reps: int = 20000) -> str:
-    """Dynamic success of the GII run's designs, the force-margin run's and the best catalog scoop (on these pairs)
-    on the same fidelity pairs and trials: each difference's mean over pairs with a 95 % percentile bootstrap over
-    pairs."""
+    """Dynamic success of each design run's designs (GII, and the other indices' runs that exist) and of the best
+    catalog scoop on these pairs, on the same fidelity pairs and trials: each difference's mean over pairs with a
+    95 % percentile bootstrap over pairs."""
     import numpy as np
 
     def of(suffix: str) -> dict[str, dict[str, float]]:
@@ -120,19 +124,21 @@ def paired_table(runs: Path, hand: str, reps: int = 20000) -> str:
             out.setdefault(c["source"], {})[c["pair"]] = c["success_rate"]
         return out
 
-    gii, fm = of("gii"), of("fm")
+    studies = {suffix: of(suffix) for suffix in RUN_LABELS
+               if suffix == "gii" or (runs / f"{hand}-{suffix}" / "fidelity" / "fidelity.json").is_file()}
+    gii = studies["gii"]
     pairs = sorted(gii["designed"])
     catalog = [name for name in gii if name != "designed" and not name.startswith("random")]
     reference = max(catalog, key=lambda name: (np.mean([gii[name][p] for p in pairs]), name))
-    series = {"GII designs": [gii["designed"][p] for p in pairs],
-              "force-margin designs": [fm["designed"][p] for p in pairs],
-              reference: [gii[reference][p] for p in pairs]}
+    series = {RUN_LABELS[k]: [v["designed"][p] for p in pairs] for k, v in studies.items()}
+    series[reference] = [gii[reference][p] for p in pairs]
+    others = [RUN_LABELS[k] for k in studies if k != "gii"]
+    compared = [("GII designs", o) for o in others] + [(a, reference) for a in ["GII designs", *others]]
     rng = np.random.default_rng(0)
     draws = rng.integers(0, len(pairs), size=(reps, len(pairs)))
     lines = [f"| {hand}, {len(pairs)} fidelity pairs | mean dynamic success | difference, mean over pairs [95 % CI] |",
              "|---|---|---|"]
-    for a, b in (("GII designs", "force-margin designs"), ("GII designs", reference),
-                 ("force-margin designs", reference)):
+    for a, b in compared:
         d = np.asarray(series[a]) - np.asarray(series[b])
         lo, hi = np.percentile(d[draws].mean(axis=1), [2.5, 97.5])
         points = [int(round(100 * v)) for v in (d.mean(), lo, hi)]  # whole points, no "-0"
@@ -183,11 +189,13 @@ def build(runs: Path) -> TableFile:
         g = f"{runs}/{hand}-gii"
         add(f"optimizers-{hand}", f"python scripts/compare_runs.py {g} {g}-random {g}-cmaes",
             lambda g=g: compare.table([g, f"{g}-random", f"{g}-cmaes"]))
-        for suffix in ("gii", "fm"):
+        for suffix in RUN_LABELS:
             folder = runs / f"{hand}-{suffix}"
+            if suffix != "gii" and not folder.is_dir():
+                continue  # that index was not run for this hand
             add(f"fidelity-{hand}-{suffix}", f"scoop-gym fidelity {folder} --pairs 50 --random 2 --trials 5 "
                 "--workers 2", lambda folder=folder: fidelity_table(folder))
-        add(f"paired-{hand}", f"scoop-gym fidelity {runs}/{hand}-gii|fm ... (both studies' fidelity.json)",
+        add(f"paired-{hand}", f"scoop-gym fidelity {runs}/{hand}-gii|fm|fc ... (the studies' fidelity.json)",
             lambda hand=hand: paired_table(runs, hand))
         results = f"{runs}/{hand}-heldout/results.json"
         add(f"heldout-{hand}", f"python scripts/catalog_report.py {results} gii- fm- {table} {original}",
