@@ -191,8 +191,8 @@ def test_quick_run_results_rows(quick_run):
             assert lo <= s["p_improvement"] <= hi
         assert r["scores"] == r["splits"][r["split"]]["scores"]
         learned = r["kind"] == "learned"
-        assert len(r["seeds"]) == (2 if learned or r["policy"] in ("random", "ga", "cmaes", "random-search",
-                                                                               "rollout-search", "ga-rerank") else 1)
+        stochastic = ("random", "ga", "cmaes", "random-search", "rollout-search", "ga-rerank", "ga-fc")
+        assert len(r["seeds"]) == (2 if learned or r["policy"] in stochastic else 1)
         assert (r["env_steps"] > 0) == learned
     control = {r["policy"]: r for r in rows if r["track"] == "control" and r["engine"] == "mujoco"}
     assert set(control["ppo-residual"]["splits"]) == {"training", "heldout"}  # the generalization column
@@ -202,6 +202,7 @@ def test_quick_run_results_rows(quick_run):
     assert design["rollout-search"]["cost"]["trials_per_pair"] == 2  # quick: 2 designs x 1 trial
     assert 1 <= design["ga-rerank"]["cost"]["trials_per_pair"] <= 2  # up to 2 candidates x 1 trial
     assert design["ga"]["cost"]["trials_per_pair"] == 0 and design["ga-rerank"]["cost"]["evaluations_per_pair"] > 0
+    assert design["ga-fc"]["cost"]["evaluations_per_pair"] > 0  # the GA on Ferrari-Canny's index, beside GII's
     # The PyBullet column: the references and each track's best learned row, nothing else.
     for track in ("control", "select", "design"):
         mine = [r for r in rows if r["track"] == track]

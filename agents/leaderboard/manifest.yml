@@ -176,6 +176,13 @@ tracks:
         label: GA on the quasi-static objective
         settings: {population: 100, stall_generations: 3, tolerance: 0.001}
         quick: {settings: {population: 12, stall_generations: 1}}
+      - id: ga-fc
+        kind: reference
+        policy: ga
+        stochastic: true
+        label: GA on the quasi-static objective with Ferrari–Canny's index
+        settings: {population: 100, stall_generations: 3, tolerance: 0.001, quality: ferrari_canny}
+        quick: {settings: {population: 12, stall_generations: 1, quality: ferrari_canny}}
       - id: cmaes
         kind: reference
         policy: cmaes
