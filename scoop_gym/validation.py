@@ -360,20 +360,38 @@ def rollout_fingerprints(cases=None, solver: SolverSettings | None = None, engin
 
 
 def fingerprint_machine() -> dict:
-    """What fingerprints depend on besides the code: CPU model and microarchitecture, Python, and the exact
-    dependency set.
+    """What fingerprints depend on besides the code: CPU model and microarchitecture, Python, the exact
+    dependency set, and the kernels numpy's BLAS runs.
 
     ``cpu`` is the model name with its family and model numbers (:func:`scoop_gym.bench.cpu_info`): two
     machines both named "AMD EPYC" rounded the same rollouts differently. ``dependencies`` is
     :func:`scoop_gym.provenance.dependency_set_id` (numpy's and PyBullet's builds among them); installed from
-    the lock, it is the lock's identity.
+    the lock, it is the lock's identity. ``blas`` is :func:`blas_kernels`: on one machine and one install,
+    OpenBLAS picks its kernels from the CPU unless ``OPENBLAS_CORETYPE`` names them, and the two round
+    differently (this machine's shells set Haswell, a bare environment gets SkylakeX: the same rollouts, other
+    bits).
     """
     from scoop_gym import provenance
     from scoop_gym.bench import cpu_info
 
     name, arch = cpu_info()
     cpu = name if arch is None else f"{name} ({arch})"
-    return {"cpu": cpu, "python": platform.python_version(), "dependencies": provenance.dependency_set_id()}
+    return {"cpu": cpu, "python": platform.python_version(), "dependencies": provenance.dependency_set_id(),
+            "blas": blas_kernels()}
+
+
+def blas_kernels() -> str | None:
+    """numpy's BLAS library and the kernel architecture it runs (``"openblas Haswell"``), from threadpoolctl;
+    None where it cannot tell."""
+    try:
+        import numpy  # noqa: F401  (loads the BLAS that threadpoolctl inspects)
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        return None
+    for lib in threadpool_info():
+        if lib.get("user_api") == "blas":
+            return f"{lib.get('internal_api')} {lib.get('architecture')}"
+    return None
 
 
 FINGERPRINT_TOLERANCE = {"outcome_mismatch_share": 0.10, "step_slack": 3, "within_slack_share": 0.75}

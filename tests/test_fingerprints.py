@@ -7,7 +7,8 @@ figures measured before version 4, are kept to show that the tolerance below tel
 replay at commit 3957bcc, whose drives and SoftHand geometry version 4 changed. Both files say where they were taken
 (``machine``: CPU model with its family and model numbers, Python, the dependency set, which is the lock's):
 rollouts.json on an AMD EPYC of family 26, model 2 with 2 cores, CPython 3.11.7, installed from
-requirements.lock; rollouts-v3.json on an earlier machine whose CPU reported only "AMD EPYC". Where a file was
+requirements.lock, with OpenBLAS's Haswell kernels (``OPENBLAS_CORETYPE``; ``blas`` in the machine record);
+rollouts-v3.json on an earlier machine whose CPU reported only "AMD EPYC". Where a file was
 taken the replay must be bit-identical. On another CPU or dependency set, rollouts round differently; the replay
 must then stay within :data:`scoop_gym.validation.FINGERPRINT_TOLERANCE` (a physics change does not) and the drift
 is reported as a warning, never skipped. After a deliberate physics change, rerun the studies and record new
@@ -115,10 +116,12 @@ def test_the_tolerance_tells_physics_versions_apart():
 
 
 def test_the_recorded_fingerprints_say_where_they_were_taken():
-    # The current ones were taken from the lock; version 3's from the lock of their day (before MuJoCo joined it).
+    # The current ones were taken from the lock; version 3's from the lock of their day (before MuJoCo joined it),
+    # and before the machine record named numpy's BLAS kernels.
     for path in (RECORDED, RECORDED_MUJOCO, RECORDED_V3):
         recorded = json.loads(path.read_text())
-        assert set(recorded["machine"]) == set(fingerprint_machine()), path.name
+        expected = set(fingerprint_machine()) - ({"blas"} if path == RECORDED_V3 else set())
+        assert set(recorded["machine"]) == expected, path.name
         assert (recorded["lock"] == lock_id()) == (path != RECORDED_V3), path.name
     assert json.loads(RECORDED_V3.read_text())["physics_version"] == 3
 
