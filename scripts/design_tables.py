@@ -19,19 +19,12 @@ from pathlib import Path
 
 import catalog_report as catalogs  # the scripts beside this one
 import compare_runs as compare
+import numpy as np
 import table_file
 from table_file import TableFile
 
 HANDS = {"ssg": ("1A,1B,1C", "OS"), "softhand": ("2A,2B,2C,2D", "none")}
 SEEDS = range(6)
-
-
-def _median_pct(values: list[float], q: float) -> float:
-    """The ``q`` quantile (0–1) by linear interpolation, numpy's default."""
-    xs = sorted(values)
-    k = (len(xs) - 1) * q
-    lo, hi = math.floor(k), math.ceil(k)
-    return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
 
 
 def runs_table(runs: Path) -> str:
@@ -56,7 +49,7 @@ def runs_table(runs: Path) -> str:
                 f"{statistics.median(r['evaluations'] for r in rows):.0f} | "
                 f"{statistics.median(r['objective'] for r in rows):.3f} | "
                 f"{statistics.median(r['gii'] for r in ok):.3f} | "
-                f"{statistics.median(dgamma):.2f}° ({_median_pct(dgamma, 0.9):.1f}°) | "
+                f"{statistics.median(dgamma):.2f}° ({np.percentile(dgamma, 90):.1f}°) | "
                 f"{statistics.median(seconds):.2f} ({max(seconds):.2f}) | "
                 f"{1e3 * statistics.median(r['length'] for r in rows):.0f}, "
                 f"{1e3 * statistics.median(r['dx'] for r in rows):.0f} |")
@@ -115,8 +108,6 @@ def paired_table(runs: Path, hand: str, reps: int = 20000) -> str:
     """Dynamic success of each design run's designs (GII, and the other indices' runs that exist) and of the best
     catalog scoop on these pairs, on the same fidelity pairs and trials: each difference's mean over pairs with a
     95 % percentile bootstrap over pairs."""
-    import numpy as np
-
     def of(suffix: str) -> dict[str, dict[str, float]]:
         combos = json.loads((runs / f"{hand}-{suffix}" / "fidelity" / "fidelity.json").read_text(encoding="utf-8"))
         out: dict[str, dict[str, float]] = {}

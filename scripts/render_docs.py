@@ -53,10 +53,7 @@ def _versus(result: dict) -> str:
 def _selection(result: dict) -> str:
     from scoop_gym.agents.selector.evaluate import report
 
-    text = _body(report(result))
-    head, _, rest = text.partition("\n\nPer object:")  # the per-object table repeats Exp 1's view: left out
-    tail = [p for p in rest.split("\n\n") if p.startswith("Selected scoop against")]
-    return "\n\n".join([head.strip(), *tail]).strip() + "\n"
+    return _body(report(result, per_object=False))  # the per-object table repeats Exp 1's view
 
 
 def _labels(summary: dict) -> str:

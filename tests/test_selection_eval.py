@@ -35,6 +35,8 @@ def test_metrics_of_every_method(monkeypatch):
     assert m["nearest neighbour"]["picks"] == {"A": 1, "B": 1} and m["nearest neighbour"]["regret"] == 0.0
     assert m["random"]["success"] == pytest.approx(0.5) and m["random"]["regret"] == pytest.approx(0.2)
     assert "| oracle | 100% |" in ev.report(r)
+    assert "| best on average (always B) |" in ev.report(r)  # what the constant choice picks
+    assert "| pringles_standing |" in ev.report(r) and "| pringles_standing |" not in ev.report(r, per_object=False)
     can, box = r["per_object"]["pringles_standing"], r["per_object"]["tea_box"]
     assert can["predicted"] == pytest.approx({"A": 0.9, "B": 0.1})
     assert can["top_pick_succeeds_most"] and not box["top_pick_succeeds_most"]  # A is best on the can only

@@ -167,8 +167,8 @@ def _method_label(method: str, r: dict) -> str:
     return f"{method} (picks {', '.join(f'{s} {k}' for s, k in picks.items())})"
 
 
-def report(result: dict) -> str:
-    """The result as Markdown."""
+def report(result: dict, per_object: bool = True) -> str:
+    """The result as Markdown; ``per_object=False`` leaves out the per-object table (Exp 1's view, shown apart)."""
     lines = [f"# Scoop selection on new scenes — {result['hand']}", "",
              f"{result['test_scenes']} test scenes ({result['scenes_where_scoops_differ']} where the scoops' "
              f"measured rates differ), selector trained on {result['train_scenes']} scenes; scoops "
@@ -176,14 +176,15 @@ def report(result: dict) -> str:
              "| method | top-1 agreement with the oracle | mean regret | mean success |", "|---|---|---|---|"]
     for method, r in result["methods"].items():
         lines.append(f"| {_method_label(method, r)} | {r['agreement']:.0%} | {r['regret']:.3f} | {r['success']:.0%} |")
-    lines += ["", "Per object: measured success per scoop, with the CNN's prediction in brackets; does the CNN's top "
-                  "pick succeed most?", "",
-              "| object | scenes | oracle | selector | " + " | ".join(result["scoops"]) + " | top pick best |",
-              "|---|---|---|---|" + "---|" * len(result["scoops"]) + "---|"]
-    for name, r in result["per_object"].items():
-        lines.append(f"| {name} | {r['scenes']} | {r['oracle']:.0%} | {r['selector']:.0%} | "
-                     + " | ".join(f"{r['rates'][s]:.0%} ({r['predicted'][s]:.0%})" for s in result["scoops"])
-                     + f" | {'yes' if r['top_pick_succeeds_most'] else 'no'} |")
+    if per_object:
+        lines += ["", "Per object: measured success per scoop, with the CNN's prediction in brackets; does the CNN's "
+                      "top pick succeed most?", "",
+                  "| object | scenes | oracle | selector | " + " | ".join(result["scoops"]) + " | top pick best |",
+                  "|---|---|---|---|" + "---|" * len(result["scoops"]) + "---|"]
+        for name, r in result["per_object"].items():
+            lines.append(f"| {name} | {r['scenes']} | {r['oracle']:.0%} | {r['selector']:.0%} | "
+                         + " | ".join(f"{r['rates'][s]:.0%} ({r['predicted'][s]:.0%})" for s in result["scoops"])
+                         + f" | {'yes' if r['top_pick_succeeds_most'] else 'no'} |")
     vs = result.get("versus_reference")
     if vs:
         sel, ref = vs["selected"], vs["reference_scoop"]

@@ -20,7 +20,6 @@ OWNERS = ("none", "hand", "object", "table", "wall")
 _HAND, _OBJECT, _TABLE, _WALL = 1, 2, 3, 4
 
 
-
 class MujocoHand(Hand):
     """The hand in a compiled MuJoCo world: the wrist's target, the tendon motor, the readings."""
 
