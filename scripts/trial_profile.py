@@ -22,13 +22,12 @@ def profile(hand: str, scoop: str, trials: int) -> tuple[float, dict[str, float]
     from scoop_gym.rollout import run_episode
     from scoop_gym.sim import timed_physics
     from scoop_gym.sim.mujoco.soft import SoftPairs
-    from scoop_gym.sim.mujoco.world import MujocoWorld
-    from scoop_gym.sim.world import Hand
+    from scoop_gym.sim.mujoco.world import MujocoHand, MujocoWorld
 
     spent: dict[str, float] = collections.defaultdict(float)
     blocks = [(ScoopGraspEnv, "reset", "reset"), (ScoopGraspEnv, "_place_hand", "reset: hand built and compiled"),
               (MujocoWorld, "_compile", "reset: compile"), (ScoopGraspEnv, "step", "env.step"),
-              (Hand, "glide_wrist", "env.step: wrist glide"), (SoftPairs, "track", "glide: soft pairs' update"),
+              (MujocoHand, "glide_wrist", "env.step: wrist glide"), (SoftPairs, "track", "glide: soft pairs' update"),
               (ScoopGraspEnv, "_evaluate", "env.step: reading and scoring"),
               (MujocoWorld, "read_contacts", "scoring: contacts"), (ScoopGraspEnv, "_state_vector", "env.step: state"),
               (ScoopGraspController, "__call__", "controller")]

@@ -27,6 +27,9 @@ STATE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("time", 1),  # time since reset, s
 )
 STATE_SIZE = sum(n for _, n in STATE_LAYOUT)
+# name -> (first index, end) of each field in the state observation
+_SPANS = {name: (sum(n for _, n in STATE_LAYOUT[:k]), sum(n for _, n in STATE_LAYOUT[:k + 1]))
+          for k, (name, _) in enumerate(STATE_LAYOUT)}
 
 
 @dataclass
@@ -60,14 +63,17 @@ class Signals:
         obs = np.asarray(obs, dtype=float)
         if obs.shape != (STATE_SIZE,):
             raise ValueError(f"a state observation has shape ({STATE_SIZE},), got {obs.shape}")
-        out, i = {}, 0
-        for name, n in STATE_LAYOUT:
-            out[name] = obs[i:i + n]
-            i += n
+        values = obs.tolist()  # the scalars as Python floats (a controller reads them every step)
+        span = _SPANS
+
+        def vector(name):
+            start, end = span[name]
+            return obs[start:end]
+
         return cls(
-            phase=Phase(int(np.argmax(out["phase"]))),
-            force=out["force"], torque=out["torque"], hand_position=out["hand_position"],
-            hand_velocity=out["hand_velocity"], closure_command=float(out["closure_command"][0]),
-            closure=float(out["closure"][0]), hinge=float(out["hinge"][0]), object_size=out["object_size"],
-            scoop_length=float(out["scoop_length"][0]), time=float(out["time"][0]),
+            phase=Phase(int(np.argmax(vector("phase")))),
+            force=vector("force"), torque=vector("torque"), hand_position=vector("hand_position"),
+            hand_velocity=vector("hand_velocity"), closure_command=values[span["closure_command"][0]],
+            closure=values[span["closure"][0]], hinge=values[span["hinge"][0]], object_size=vector("object_size"),
+            scoop_length=values[span["scoop_length"][0]], time=values[span["time"][0]],
         )

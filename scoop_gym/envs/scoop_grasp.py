@@ -151,6 +151,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
                           max_episode_steps, criteria, object_yaw, hand_yaw, engine)
         self.hand_spec = get_hand(hand)
         self.hand_name = self.hand_spec.name
+        self._open_hand = hand_points(self.hand_spec)  # the open hand's points and radii in {H}, m (start poses)
         if isinstance(scoop, str) and scoop.lower() == "original":
             scoop = ORIGINAL_SCOOP[self.hand_name]
         self.scoop: ScoopDesign | None = resolve_scoop(self.hand_name, scoop)
@@ -336,7 +337,8 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         # The hand's extent toward the wall (x_W) and below the palm, from points of {H}.
         front = [np.array([spec.palm_center_x + sx * spec.palm_size[0] / 2, sy * spec.palm_size[1] / 2, 0.0])
                  for sx in (-1, 1) for sy in (-1, 1)]
-        lowest = _finger_reach(spec)
+        finger_points, finger_radii = self._open_hand
+        lowest = _finger_reach(finger_points, finger_radii)
         if scoop is not None:
             # The plate leans toward the wall at rest (hinge_stop): its tip is the front-most point.
             lean = math.sin(spec.hinge_stop) * scoop.length
@@ -351,7 +353,6 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         face_along_wall = max(float((R @ p) @ x_w) for p in front)
         # The open fingers too (their pads' half thickness included): turned by hand_yaw they can lead the palm.
         # For the catalog scoops and no scoop at hand_yaw 0 they never do, so those start poses are unchanged.
-        finger_points, finger_radii = hand_points(spec)
         face_along_wall = max(face_along_wall, float(((finger_points @ R.T) @ x_w + finger_radii).max()))
         hand_x = -START_WALL_DISTANCE - face_along_wall
         obj_w = layout.to_wall(layout.object_position)
@@ -439,7 +440,7 @@ def _speed(velocity) -> float:
     return math.sqrt(x * x + y * y + z * z)
 
 
-def _finger_reach(spec) -> float:
-    """Lowest point of the open fingers below the palm (z_H), m: their capsules' lowest points."""
-    points, radii = hand_points(spec)
+def _finger_reach(points: np.ndarray, radii: np.ndarray) -> float:
+    """Lowest point of the open fingers below the palm (z_H), m: their capsules' lowest points (the open hand's
+    ``points`` and ``radii`` in {H}, m, of :func:`~scoop_gym.control.pose_grasp.hand_points`)."""
     return max(0.0, float((points[:, 2] + radii).max()))

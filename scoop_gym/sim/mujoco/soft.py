@@ -45,25 +45,32 @@ class SoftPairs:
     Args:
         model: the compiled model (its ``pair_solref`` and ``pair_solimp`` are written).
         data: its data at the starting pose, after ``mj_forward`` (read, not changed).
-        surfaces: every geom's :class:`~scoop_gym.sim.mujoco.contacts.Surface`.
+        surfaces: every geom's :class:`~scoop_gym.sim.mujoco.contacts.Surface` (their stiffness and damping).
     """
 
     def __init__(self, model, data, surfaces: list[Surface]):
         self.model = model
         self._h = model.opt.timestep
+        self._solref, self._solimp = model.pair_solref, model.pair_solimp  # views of the model's arrays
         by_geom = {model.geom(s.geom).id: s for s in surfaces}
         # (geom1, geom2) either way round -> (pair index, K, C)
         self._pairs: dict[tuple[int, int], tuple[int, float, float]] = {}
-        soft_pairs = []
+        self._soft_pairs = []
         for i, (g1, g2) in enumerate(zip(model.pair_geom1.tolist(), model.pair_geom2.tolist(), strict=True)):
             compliance = pair_compliance(by_geom[g1], by_geom[g2])
             if compliance is not None:
                 self._pairs[(g1, g2)] = self._pairs[(g2, g1)] = (i, *compliance)
                 soft, other = (g1, g2) if by_geom[g1].stiffness is not None else (g2, g1)
-                soft_pairs.append((i, compliance, soft, other))
-        if soft_pairs:  # a scene without the hand has none
-            links = self._link_weights(data, {soft for _, _, soft, _ in soft_pairs})
-            for i, compliance, soft, other in soft_pairs:
+                self._soft_pairs.append((i, compliance, soft, other))
+        self.start(data)
+
+    def start(self, data) -> None:
+        """Set every soft pair's spring for the starting pose of ``data`` (after ``mj_forward``): at construction,
+        and again when the world rewrites this model for another episode (:mod:`~scoop_gym.sim.mujoco.reuse`)."""
+        model = self.model
+        if self._soft_pairs:  # a scene without the hand has none
+            links = self._link_weights(data, {soft for _, _, soft, _ in self._soft_pairs})
+            for i, compliance, soft, other in self._soft_pairs:
                 # The pair's inverse weight before any contact: the soft link's, plus the other body's
                 # translational body_invweight0 (the object is a free body without dampers; the world's is 0).
                 self._set(i, *compliance, links[soft] + float(model.body_invweight0[model.geom_bodyid[other], 0]))
@@ -81,8 +88,7 @@ class SoftPairs:
         return out
 
     def _set(self, pair: int, stiffness: float, damping: float, inverse_weight: float) -> None:
-        self.model.pair_solref[pair], self.model.pair_solimp[pair] = bullet_spring(stiffness, damping, self._h,
-                                                                                   inverse_weight)
+        self._solref[pair], self._solimp[pair] = bullet_spring(stiffness, damping, self._h, inverse_weight)
 
     def track(self, data) -> None:
         """Once per control period, after a physics step: each soft pair in contact gets d from MuJoCo's own
@@ -96,14 +102,17 @@ class SoftPairs:
         n = data.ncon
         if not n:
             return
-        h, seen = self._h, {}
+        h, seen, pairs = self._h, {}, self._pairs
         contacts = data.contact
+        kbip = regulariser = None
         for (g1, g2), row in zip(contacts.geom[:n].tolist(), contacts.efc_address[:n].tolist(), strict=True):
-            pair = self._pairs.get((g1, g2))
+            pair = pairs.get((g1, g2))
             if pair is None or row < 0:
                 continue
-            k, b, d, _ = data.efc_KBIP[row].tolist()
-            weight = float(data.efc_R[row]) * (1.0 + h * b + h * h * k * d) * d / (1.0 - d)
+            if kbip is None:  # this step's constraint rows, read once
+                kbip, regulariser = data.efc_KBIP, data.efc_R
+            k, b, d, _ = kbip[row].tolist()
+            weight = float(regulariser[row]) * (1.0 + h * b + h * h * k * d) * d / (1.0 - d)
             seen.setdefault(pair, []).append(1.0 / weight)
         for (i, stiffness, damping), inverse in seen.items():
             self._set(i, stiffness, damping, len(inverse) / sum(inverse))

@@ -1,8 +1,9 @@
 """The MuJoCo world and hand behind the envs (:class:`~scoop_gym.sim.world.World`, ``engine="mujoco"``).
 
-A world's spec is rebuilt per episode (``reset_world``) and compiled when the hand is added; compiling a
-scene takes about a millisecond. Stepping is ``mj_step`` on one ``MjData``: the same seed gives the same
-rollout bit for bit on one build of MuJoCo and one CPU.
+A world's spec is rebuilt per episode (``reset_world``) and compiled when the hand is added; a world keeps its
+last compiled scenes (:mod:`~scoop_gym.sim.mujoco.reuse`), and an episode with the same object, hand and scoop
+as one of them rewrites that model instead, the model a compile would give. Stepping is ``mj_step`` on one
+``MjData``: the same seed gives the same rollout bit for bit on one build of MuJoCo and one CPU.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import numpy as np
 
 from scoop_gym.sim.mujoco import model as build
 from scoop_gym.sim.mujoco.contacts import Surface, pair_parameters
+from scoop_gym.sim.mujoco.reuse import KEPT_SCENES, CompiledScene
 from scoop_gym.sim.mujoco.soft import SoftPairs
 from scoop_gym.sim.settings import SolverSettings
 from scoop_gym.sim.world import ContactReading, Hand, World
@@ -34,6 +36,7 @@ class MujocoHand(Hand):
         self._slide_velocity = int(m.jnt_dofadr[m.joint("wrist_x").id])
         i = m.actuator("wrist_x").id
         self._wrist_ctrl = self._data.ctrl[i:i + 3]  # a view: writing it commands the servos
+        self._fractions: dict[int, np.ndarray] = {}  # substeps -> the glide's k/n, k = 1..n, as a column
         self._start = np.asarray(position, dtype=float)
         qpos = [int(m.jnt_qposadr[m.joint(n).id]) for n in layout.joints]
         self._ctrl = np.array([m.actuator(n).id for n in layout.actuators])
@@ -46,13 +49,35 @@ class MujocoHand(Hand):
         if layout.hinge is not None:
             self._data.ctrl[m.actuator(layout.hinge).id] = spec.hinge_stop
 
+    def glide_wrist(self, end, substeps: int, step) -> None:
+        """:meth:`Hand.glide_wrist` in one loop: the servos' commands written straight into ``ctrl``, and the
+        tendon driven only while it moves (a resting tendon leaves the springs' references as they are, and
+        MuJoCo has nothing to do before the last step). The same commands, drives and steps as the generic
+        loop, so the same rollout bit for bit."""
+        path = self._wrist_path(end, substeps)
+        ctrl = self._wrist_ctrl
+        if self.sigma == self.tendon:
+            for command in path:
+                ctrl[:] = command
+                step()
+        else:
+            drive = self.drive_step
+            for command in path:
+                ctrl[:] = command
+                drive()
+                step()
+        self.target = self._start + command
+
     # -- the hooks of Hand ---------------------------------------------------------------------------
     def _wrist_path(self, end, substeps: int):
         # In the servos' terms, displacements from the start pose; every substep's at once (start + delta·k/n,
-        # the same products and sums as one at a time).
+        # np.outer's products and the sums, as one at a time).
         start = self.target - self._start
         delta = np.asarray(end, dtype=float) - self.target
-        return start + np.outer(np.arange(1, substeps + 1) / substeps, delta)
+        fractions = self._fractions.get(substeps)
+        if fractions is None:
+            fractions = self._fractions[substeps] = (np.arange(1, substeps + 1) / substeps)[:, None]
+        return start + fractions * delta
 
     def _move_wrist(self, command) -> None:
         self._wrist_ctrl[:] = command
@@ -85,8 +110,20 @@ class MujocoHand(Hand):
         return d.xpos[self._plate] + d.xmat[self._plate].reshape(3, 3)[:, 2] * self.scoop.length
 
 
+def _object_moments(obj) -> list[float]:
+    """The object's principal moments of inertia at its nominal mass, kg·m² (model.add_object's)."""
+    from scoop_gym.objects.body import principal_inertia
+
+    return list(principal_inertia(obj.inertia)[0])
+
+
 class MujocoWorld(World):
     """A table, a wall, an object and a hand in one MuJoCo model.
+
+    Attributes:
+        kept_scenes: how many compiled scenes the world keeps for later episodes with the same object, hand and
+            scoop (:mod:`~scoop_gym.sim.mujoco.reuse`; 0: compile every episode).
+        scenes_reused: episodes that rewrote a kept scene instead of compiling.
 
     Args:
         gui: not available (MuJoCo renders off-screen here, ``render_mode="rgb_array"``).
@@ -103,10 +140,14 @@ class MujocoWorld(World):
         self.settings = settings or SolverSettings()
         self.model = self.data = None
         self._renderer = None
+        self._kept: list[CompiledScene] = []  # the last compiled scenes, most recent last
+        self.kept_scenes = KEPT_SCENES
+        self.scenes_reused = 0
         self.reset_world()
 
     def reset_world(self) -> None:
-        self._spec = build.new_spec(self.settings)
+        self._spec = None  # built when a compile needs it (a kept scene needs none)
+        self._scene = None  # (object, layout) of add_scene
         self._surfaces: list[Surface] = []
         self.model = self.data = None
         self._pending = False
@@ -119,23 +160,70 @@ class MujocoWorld(World):
 
     # -- building ---------------------------------------------------------------------------------
     def add_scene(self, obj, layout) -> None:
-        from scoop_gym.objects.body import ROLLING_FRICTION, SPINNING_FRICTION
-        from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, wall_centre
-
-        self._surfaces += build.add_table_and_wall(self._spec, layout, WALL_HALF, wall_centre(layout),
-                                                   TABLE_FRICTION, WALL_FRICTION)
-        self._surfaces += build.add_object(self._spec, obj, layout, ROLLING_FRICTION, SPINNING_FRICTION)
-        # Compiled when first used: in a trial the hand follows at once, and one compile builds both.
+        if self._scene is not None:
+            raise RuntimeError("this world has a scene already; reset_world() first")
+        # Built and compiled when first used: in a trial the hand follows at once, and one compile builds both
+        # (or a kept scene serves, and nothing is built).
+        self._scene = (obj, layout)
         self._pending = True
+
+    def _spec_with_scene(self) -> mujoco.MjSpec:
+        """This episode's spec, the scene in it (built on first use)."""
+        if self._spec is None:
+            from scoop_gym.objects.body import ROLLING_FRICTION, SPINNING_FRICTION
+            from scoop_gym.scene.scene import TABLE_FRICTION, WALL_FRICTION, WALL_HALF, wall_centre
+
+            self._spec = build.new_spec(self.settings)
+            if self._scene is not None:
+                obj, layout = self._scene
+                self._surfaces += build.add_table_and_wall(self._spec, layout, WALL_HALF, wall_centre(layout),
+                                                           TABLE_FRICTION, WALL_FRICTION)
+                self._surfaces += build.add_object(self._spec, obj, layout, ROLLING_FRICTION, SPINNING_FRICTION)
+        return self._spec
 
     def add_hand(self, spec, scoop, position, orientation) -> MujocoHand:
         if self.hand is not None:
             raise RuntimeError("this world has a hand already; reset_world() first")
-        hand = build.add_hand(self._spec, spec, scoop, position, orientation)
-        self._surfaces += hand.surfaces
-        self._compile()
+        kept = self._kept_scene(spec, scoop, position, orientation)
+        if kept is not None:
+            hand = kept.hand
+        else:
+            hand = build.add_hand(self._spec_with_scene(), spec, scoop, position, orientation)
+            self._surfaces += hand.surfaces
+            self._compile()
+            if self._scene is not None:
+                self._keep(CompiledScene(self._scene[0], spec, scoop, self.model, hand, list(self._surfaces),
+                                         _object_moments(self._scene[0]), self.settings.time_step, self.data,
+                                         self._soft))
         self.hand = MujocoHand(self, spec, scoop, hand, position, orientation)
         return self.hand
+
+    def _kept_scene(self, spec, scoop, position, orientation) -> CompiledScene | None:
+        """The kept scene of this object, hand and scoop rewritten for this episode (now this world's model and
+        data), or None."""
+        from scoop_gym.scene.scene import wall_centre
+
+        if self._scene is None:
+            return None
+        obj, layout = self._scene
+        for k, kept in enumerate(self._kept):
+            if kept.matches(obj, spec, scoop):
+                data = kept.place(layout, wall_centre(layout), position, orientation)
+                if data is None:
+                    return None
+                self._kept.append(self._kept.pop(k))
+                self._surfaces = list(kept.surfaces)
+                kept.soft.start(data)
+                self._start(kept.model, data, kept.soft)
+                self.scenes_reused += 1
+                return kept
+        return None
+
+    def _keep(self, scene: CompiledScene) -> None:
+        self._kept.append(scene)
+        excess = len(self._kept) - max(self.kept_scenes, 0)
+        if excess > 0:
+            del self._kept[:excess]
 
     def _ready(self) -> None:
         """Compile a scene added since the last compile (a world without its hand, read or stepped)."""
@@ -144,8 +232,7 @@ class MujocoWorld(World):
 
     def _compile(self) -> None:
         """Add the contact pairs and compile: a fresh model and data (with the scene at rest, the hand open)."""
-        self._pending = False
-        spec = self._spec
+        spec = self._spec_with_scene()
         for pair in list(spec.pairs):
             spec.delete(pair)
         surfaces = self._surfaces
@@ -155,11 +242,20 @@ class MujocoWorld(World):
                 if {a.owner, b.owner} in ({"table", "wall"},) or a.owner == b.owner:
                     continue
                 spec.add_pair(geomname1=a.geom, geomname2=b.geom, **pair_parameters(a, b, dt))
+        m = spec.compile()
+        data = mujoco.MjData(m)
+        mujoco.mj_forward(m, data)
+        self._start(m, data)
+
+    def _start(self, m, data, soft: SoftPairs | None = None) -> None:
+        """Make ``m`` and ``data`` (after ``mj_forward``: the scene at rest, the hand open) this world's, with
+        ``soft``, its soft pairs started for ``data`` (None: new ones)."""
+        self._pending = False
         self._close_renderer()
-        self.model = m = spec.compile()
-        self.data = mujoco.MjData(m)
-        mujoco.mj_forward(m, self.data)
-        self._soft = SoftPairs(m, self.data, surfaces)  # the pairs' parameters act from the first step's contacts
+        self.model, self.data = m, data
+        surfaces = self._surfaces
+        # The pairs' parameters act from the first step's contacts.
+        self._soft = SoftPairs(m, data, surfaces) if soft is None else soft
         owner = np.zeros(m.ngeom, dtype=np.int8)
         plate = [False] * m.ngeom
         for s in surfaces:
@@ -171,7 +267,10 @@ class MujocoWorld(World):
         # The hand's bodies (the wrist's carriers too, which touch nothing), for the wrench; none before the hand.
         root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "wrist_x")
         self._hand_root = root
-        self._hand_bodies = np.flatnonzero(m.body_rootid == root) if root >= 0 else np.zeros(0, dtype=int)
+        bodies = np.flatnonzero(m.body_rootid == root) if root >= 0 else np.zeros(0, dtype=int)
+        # A slice where they are consecutive (they are: the hand is built last): the same rows, no gather.
+        consecutive = len(bodies) and bodies[-1] - bodies[0] == len(bodies) - 1
+        self._hand_bodies = slice(int(bodies[0]), int(bodies[-1]) + 1) if consecutive else bodies
         self._step = self._stepper()
 
     def _stepper(self):
