@@ -136,8 +136,9 @@ def bench_training_trials(hand: str, scoop: str, per_object: int, repeats: int, 
 
     ``per_object`` seeds per object (object and wall angle drawn by the env from each seed), run in this process;
     the first trial builds the env and is not timed. ``physics_ratio`` is a trial's whole time (reset, scene
-    build, controller and env included) over the raw physics steps of the same trials, timed in a separate pass
-    (:func:`scoop_gym.sim.timed_physics`): issue 24's target is 1.33 on MuJoCo.
+    build, controller and env included) over the raw physics steps of the same trials, timed in a pass of their
+    own (:func:`scoop_gym.sim.timed_physics`, whose wrapper would slow the timed trials) after each timed pass,
+    so that both medians see the same load: issue 24's target is 1.33 on MuJoCo.
     """
     from scoop_gym.design import resolve_scoop
     from scoop_gym.objects import resolve_objects
@@ -150,20 +151,22 @@ def bench_training_trials(hand: str, scoop: str, per_object: int, repeats: int, 
              for k in range(per_object) for obj in objects]
     run_specs(specs[:1], workers=1)  # warm-up: builds this process's env
     outcomes: list = []
-
-    def once():
+    times, physics_times = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
         outcomes[:] = run_specs(specs, workers=1)
-
-    median, times = _median_time(once, repeats)
-    physics = [0.0]
-    with timed_physics(engine, physics):
-        run_specs(specs, workers=1)
+        times.append(time.perf_counter() - t0)
+        physics = [0.0]
+        with timed_physics(engine, physics):
+            run_specs(specs, workers=1)
+        physics_times.append(physics[0])
+    median, physics_median = statistics.median(times), statistics.median(physics_times)
     steps = sum(o.steps for o in outcomes)
     return {"engine": engine, "hand": hand, "scoop": scoop, "objects": "training", "trials": len(specs),
             "repeats": repeats, "seconds": median, "trials_per_s_per_core": len(specs) / median,
             "ms_per_trial": 1e3 * median / len(specs), "control_steps_per_trial": steps / len(specs),
-            "successes": sum(o.success for o in outcomes), "physics_seconds": physics[0],
-            "physics_ratio": median / physics[0], "all_seconds": times}
+            "successes": sum(o.success for o in outcomes), "physics_seconds": physics_median,
+            "physics_ratio": median / physics_median, "all_seconds": times, "all_physics_seconds": physics_times}
 
 
 def bench_env_overhead(hand: str, scoop: str, control_steps: int, repeats: int, solver=None,

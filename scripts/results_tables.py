@@ -4,8 +4,9 @@
 
 reads ``solver-study.json`` (``python scripts/solver_sensitivity.py --workers 2 --out RUNS/solver-study.json``),
 ``physics-cost.json`` (``python scripts/physics_cost.py --trials 10 --out RUNS/physics-cost.json``),
-``memory.json`` (``scoop-gym validate --what memory --out RUNS/memory.json``) and ``bench-full.json``
-(``scoop-gym bench --what trials,rl --engine both --out RUNS/bench-full.json``) and stores each table as Markdown
+``memory.json`` (``scoop-gym validate --what memory --out RUNS/memory.json``), ``bench-full.json``
+(``scoop-gym bench --what trials,rl --engine both --out RUNS/bench-full.json``) and ``trial-profile.json``
+(``python scripts/trial_profile.py --out RUNS/trial-profile.json``) and stores each table as Markdown
 with its command. ``python scripts/render_docs.py`` puts them in the pages; a missing file leaves its tables out.
 """
 
@@ -100,6 +101,39 @@ def rl_table(bench: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def targets_list(bench: dict) -> str:
+    """Issue 24's throughput targets against the run's figures, one line each, met or not."""
+    def verdict(ok: bool) -> str:
+        return "met" if ok else "**not met**"
+
+    ppo = {(r["hand"], r["variant"], r["engine"]): r["env_steps_per_s_per_core"] for r in bench["rl"]["ppo"]}
+    rate = ppo[("ssg", "residual", "mujoco")]
+    ratios = {r["hand"]: r["training_trials_per_s_ratio"] for r in bench["engine_ratios"]}
+    physics = {r["hand"]: r["physics_ratio"] for r in bench["training_trials"] if r["engine"] == "mujoco"}
+    hands = [h for h in ("ssg", "softhand") if h in ratios and h in physics]
+    names = {"ssg": "SSG", "softhand": "SoftHand"}
+
+    def both(values: dict, digits: int = 2) -> str:
+        return ", ".join(f"{names[h]} {values[h]:.{digits}f}×" for h in hands)
+
+    return (f"- PPO (residual) trains at {rate:,.0f} env steps/s per core on the SSG with MuJoCo (target ≥ 1,000): "
+            f"{verdict(rate >= 1000)}.\n"
+            f"- MuJoCo runs PyBullet's scripted-trial rate on the training objects times {both(ratios)} "
+            f"(target ≥ 3× on both hands): {verdict(all(ratios[h] >= 3.0 for h in hands))}.\n"
+            f"- A MuJoCo trial on the training objects costs its raw `mj_step` time times {both(physics, 3)}, reset "
+            f"included (target ≤ 1.33×): {verdict(all(physics[h] <= 1.33 for h in hands))}.\n")
+
+
+def profile_table(path: Path) -> str:
+    """Where a MuJoCo trial's time beyond its physics goes: each wrapped block's seconds (they nest)."""
+    profile = json.loads(path.read_text(encoding="utf-8"))
+    lines = [f"| block ({profile['trials']} {profile['hand']} trials with {profile['scoop']}, training objects, "
+             f"{profile['total_seconds']:.2f} s in all) | seconds | share of the total |", "|---|---|---|"]
+    for label, seconds in sorted(profile["blocks"].items(), key=lambda kv: -kv[1]):
+        lines.append(f"| {label} | {seconds:.3f} | {seconds / profile['total_seconds']:.0%} |")
+    return "\n".join(lines) + "\n"
+
+
 def physics_cost_table(path: Path) -> str:
     rows = json.loads(path.read_text(encoding="utf-8"))["rows"]
     lines = ["| variant (scripted trials, cracker box) | µs per physics step | physics share of env.step | "
@@ -129,6 +163,9 @@ def build(runs: Path) -> TableFile:
     add("bench-overhead", command, lambda: overhead_table(bench()))
     add("bench-pool", command, lambda: pool_table(bench()))
     add("bench-rl", command, lambda: rl_table(bench()))
+    add("bench-targets", command, lambda: targets_list(bench()))
+    add("trial-profile", f"python scripts/trial_profile.py --out {runs}/trial-profile.json",
+        lambda: profile_table(runs / "trial-profile.json"))
     return out
 
 

@@ -108,8 +108,8 @@ class ScoopGraspController(PhaseController):
         g = self.gains
         error = g.normal_force - self._normal_force(s)
         # Clamp the integral (anti-windup after an impact spike) and the resulting speed.
-        self.integral = float(np.clip(self.integral + error * self.dt, -0.1, 0.1))
-        return float(np.clip(g.kp * error + g.ki * self.integral, -0.05, 0.05))
+        self.integral = _clip(self.integral + error * self.dt, -0.1, 0.1)
+        return _clip(g.kp * error + g.ki * self.integral, -0.05, 0.05)
 
     def _slide(self, s: Signals) -> np.ndarray:
         g = self.gains
@@ -128,7 +128,7 @@ class ScoopGraspController(PhaseController):
             return self._lift(s)
         # Ease off what the slide pressed into the object or the table while the fingers close.
         upward = float(s.force[2]) - 0.6 * self._normal_force(s)
-        v_up = float(np.clip(0.004 * (upward - self.gains.stop_force), 0.0, 0.03))
+        v_up = _clip(0.004 * (upward - self.gains.stop_force), 0.0, 0.03)
         return encode_action([0.0, 0.0, v_up], 1.0)
 
     def _lift(self, s: Signals) -> np.ndarray:
@@ -153,6 +153,12 @@ def lift_and_carry(s: Signals, lift_start: np.ndarray, lift_height: float, carry
     v[2] = _trapezoid(lift_height - rise, lift_speed, elapsed, acceleration)
     v[0] = -_trapezoid(carry_distance - away, 0.5 * lift_speed, elapsed, acceleration)
     return encode_action(v, 1.0)
+
+
+def _clip(x: float, low: float, high: float) -> float:
+    """``float(np.clip(x, low, high))`` for a scalar (signed zeros and NaN alike), without numpy's 2-3 µs a call
+    (the slide makes two each control step)."""
+    return min(max(float(x), low), high)
 
 
 def _trapezoid(remaining: float, top_speed: float, elapsed: float, acceleration: float) -> float:

@@ -27,6 +27,7 @@ STATE_LAYOUT: tuple[tuple[str, int], ...] = (
     ("time", 1),  # time since reset, s
 )
 STATE_SIZE = sum(n for _, n in STATE_LAYOUT)
+_PHASE_OF = tuple(Phase)  # index -> phase, without the enum's call
 # name -> (first index, end) of each field in the state observation
 _SPANS = {name: (sum(n for _, n in STATE_LAYOUT[:k]), sum(n for _, n in STATE_LAYOUT[:k + 1]))
           for k, (name, _) in enumerate(STATE_LAYOUT)}
@@ -71,7 +72,7 @@ class Signals:
             return obs[start:end]
 
         return cls(
-            phase=Phase(int(np.argmax(vector("phase")))),
+            phase=_PHASE_OF[int(np.argmax(vector("phase")))],
             force=vector("force"), torque=vector("torque"), hand_position=vector("hand_position"),
             hand_velocity=vector("hand_velocity"), closure_command=values[span["closure_command"][0]],
             closure=values[span["closure"][0]], hinge=values[span["hinge"][0]], object_size=vector("object_size"),

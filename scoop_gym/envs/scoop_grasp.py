@@ -276,9 +276,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         action = np.asarray(action, dtype=float)
         if action.shape != (ACTION_SIZE,):
             raise ValueError(f"action must have shape ({ACTION_SIZE},), got {action.shape}")
-        if not all(map(math.isfinite, action.tolist())):
-            raise ValueError(f"action must be finite, got {action.tolist()}")
-        velocity_w, sigma = decode_action(action)
+        values = action.tolist()
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"action must be finite, got {values}")
+        velocity_w, sigma = decode_action(values)
         hand, layout = self.hand, self.layout
         # Integrate the wrist target in {W}; keep it within WRIST_LEAD of the hand (anti-windup).
         hand_w = self._hand_w  # read after the last physics step
@@ -397,7 +398,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             and all(map(math.isfinite, self._contact_forces.values()))
         return self.task.update(
             hand_z=hand[2], closure_command=self.hand.sigma, touching_wall=self._touching_wall,
-            object_com_w=com_w, object_up=self._object_up(), hand_touches_object=self._touching_object,
+            object_com_w=com_w, object_up=self._object_up, hand_touches_object=self._touching_object,
             scoop_tip_w=self._scoop_tip_w, object_height=self.layout.object_height, max_speed=max(speeds),
             finite=finite,
         )
@@ -408,7 +409,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
         R = layout.wall_rotation
         wrench = self._contacts.wrench
         closure, hinge = hand.closure_and_hinge()
-        onehot = [0.0] * len(Phase)
+        onehot = [0.0] * _PHASES
         onehot[int(phase)] = 1.0
         values = [*onehot, *(R.T @ wrench[:3]).tolist(), *(R.T @ wrench[3:]).tolist(), *self._hand_w.tolist(),
                   *(R.T @ self._hand_velocity).tolist(), hand.sigma, closure, hinge, layout.object_height,
@@ -422,7 +423,7 @@ class ScoopGraspEnv(gym.Env, EzPickle):
     def _info(self, failure: str | None, terms: dict, evaluation: Evaluation | None = None) -> dict:
         phase = evaluation.phase if evaluation is not None else Phase.APPROACH
         return {
-            "phase": phase.name.lower(),
+            "phase": _PHASE_NAMES[phase],
             "is_success": bool(evaluation.is_success) if evaluation is not None else False,
             "failure_reason": failure,
             "contact_forces": dict(self._contact_forces),
@@ -432,6 +433,10 @@ class ScoopGraspEnv(gym.Env, EzPickle):
             "object_rise": evaluation.object_rise if evaluation is not None else 0.0,
             "reward_terms": terms,
         }
+
+
+_PHASES = len(Phase)
+_PHASE_NAMES = {phase: phase.name.lower() for phase in Phase}  # info["phase"], looked up once per step
 
 
 def _speed(velocity) -> float:

@@ -106,7 +106,7 @@ class ScoopTask:
             self.state.flags.append(reason)
 
     def update(self, *, hand_z: float, closure_command: float, touching_wall: bool, object_com_w: np.ndarray,
-               object_up: np.ndarray, hand_touches_object: bool,
+               object_up: Callable[[], np.ndarray], hand_touches_object: bool,
                scoop_tip_w: Callable[[], np.ndarray | None],
                object_height: float, max_speed: float, finite: bool) -> Evaluation:
         """Advance the monitor by one control step.
@@ -116,7 +116,8 @@ class ScoopTask:
             closure_command: σ commanded.
             touching_wall: the hand (scoop included) touches the wall.
             object_com_w: object centre of mass in {W}, m.
-            object_up: object's body z axis in the world (for tilt).
+            object_up: returns the object's body z axis in the world (for its tilt); called only before the
+                close, the steps that test for a knocked object.
             hand_touches_object: any hand–object contact.
             scoop_tip_w: returns the centre of the scoop's free edge in {W}, m, or None without a scoop;
                 called only at the close, the one step that needs it (a link query saved on the others).
@@ -150,7 +151,7 @@ class ScoopTask:
         st.max_rise = max(st.max_rise, rise)
         if st.phase < Phase.CLOSE:
             moved = math.hypot(x - x0, y - y0)
-            ux, uy, uz = object_up.tolist()
+            ux, uy, uz = object_up().tolist()
             sx, sy, sz = self._start_up
             tilt = math.acos(min(max(ux * sx + uy * sy + uz * sz, -1.0), 1.0))
             if moved > c.knock_distance or tilt > c.knock_tilt:

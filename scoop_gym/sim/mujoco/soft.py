@@ -22,12 +22,20 @@ import numpy as np
 from scoop_gym.sim.mujoco.contacts import Surface, bullet_spring, pair_compliance
 
 
-def effective_metric(model, data) -> np.ndarray:
+def effective_metric(model, data, diagonal: np.ndarray | None = None) -> np.ndarray:
     """The discrete integrator's metric M + h·D + h²·K at ``data``'s pose, (nv, nv), kg (kg·m²): the mass
-    matrix, the joints' dampers, and the position servos' dampers (kv) and gains (kp) on their joints."""
-    h = model.opt.timestep
+    matrix, and on its diagonal ``diagonal`` (default :func:`damper_diagonal`, which does not change with the
+    pose)."""
     metric = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, metric)
+    metric[np.diag_indices(model.nv)] += damper_diagonal(model) if diagonal is None else diagonal
+    return metric
+
+
+def damper_diagonal(model) -> np.ndarray:
+    """h·D + h²·K of the discrete metric, (nv,): the joints' dampers, and the position servos' dampers (kv) and
+    gains (kp) on their joints."""
+    h = model.opt.timestep
     diagonal = model.dof_damping * h
     for i in range(model.nu):
         if model.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_JOINT:
@@ -35,8 +43,7 @@ def effective_metric(model, data) -> np.ndarray:
             gear = model.actuator_gear[i, 0]
             kp, kv = -model.actuator_biasprm[i, 1], -model.actuator_biasprm[i, 2]
             diagonal[dof] += gear * gear * (h * kv + h * h * kp)
-    metric[np.diag_indices(model.nv)] += diagonal
-    return metric
+    return diagonal
 
 
 class SoftPairs:
@@ -61,25 +68,27 @@ class SoftPairs:
             if compliance is not None:
                 self._pairs[(g1, g2)] = self._pairs[(g2, g1)] = (i, *compliance)
                 soft, other = (g1, g2) if by_geom[g1].stiffness is not None else (g2, g1)
-                self._soft_pairs.append((i, compliance, soft, other))
+                # The other body's translational inverse weight enters the pair's (start): its row, by body.
+                self._soft_pairs.append((i, compliance, soft, int(model.geom_bodyid[other])))
+        self._diagonal = damper_diagonal(model)  # the metric's dampers and gains: the same in every pose
         self.start(data)
 
     def start(self, data) -> None:
         """Set every soft pair's spring for the starting pose of ``data`` (after ``mj_forward``): at construction,
         and again when the world rewrites this model for another episode (:mod:`~scoop_gym.sim.mujoco.reuse`)."""
-        model = self.model
         if self._soft_pairs:  # a scene without the hand has none
             links = self._link_weights(data, {soft for _, _, soft, _ in self._soft_pairs})
-            for i, compliance, soft, other in self._soft_pairs:
+            translational = self.model.body_invweight0[:, 0].tolist()
+            for i, (stiffness, damping), soft, other_body in self._soft_pairs:
                 # The pair's inverse weight before any contact: the soft link's, plus the other body's
                 # translational body_invweight0 (the object is a free body without dampers; the world's is 0).
-                self._set(i, *compliance, links[soft] + float(model.body_invweight0[model.geom_bodyid[other], 0]))
+                self._set(i, stiffness, damping, links[soft] + translational[other_body])
 
     def _link_weights(self, data, geoms: set[int]) -> dict[int, float]:
         """Each soft geom's link's inverse weight, 1/kg: along the geom's thinnest axis (the normal of its broad
         faces) at its centre, in the discrete metric at the starting pose."""
         m = self.model
-        metric = effective_metric(m, data)
+        metric = effective_metric(m, data, self._diagonal)
         out, jac = {}, np.zeros((3, m.nv))
         for g in sorted(geoms):
             mujoco.mj_jac(m, data, jac, None, data.geom_xpos[g], m.geom_bodyid[g])

@@ -141,6 +141,7 @@ class MujocoWorld(World):
         self.model = self.data = None
         self._renderer = None
         self._kept: list[CompiledScene] = []  # the last compiled scenes, most recent last
+        self._quat, self._velocity = np.zeros(4), np.zeros(6)  # the object's readings' buffers
         self.kept_scenes = KEPT_SCENES
         self.scenes_reused = 0
         self.reset_world()
@@ -350,14 +351,14 @@ class MujocoWorld(World):
     def object_pose(self) -> tuple:
         self._ready()
         d, i = self.data, self._object
-        quat = np.zeros(4)
+        quat = self._quat
         mujoco.mju_mat2Quat(quat, d.ximat[i])
-        w, x, y, z = quat
+        w, x, y, z = quat.tolist()
         return tuple(d.xipos[i].tolist()), (x, y, z, w)
 
     def object_velocity(self) -> tuple:
         self._ready()
-        velocity = np.zeros(6)
+        velocity = self._velocity
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self._object, velocity, 0)
         return tuple(velocity[3:].tolist())  # (angular, linear) at the centre of mass, world axes
 
