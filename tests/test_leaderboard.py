@@ -212,8 +212,24 @@ def test_quick_run_results_rows(quick_run):
         assert transferred == {r["policy"] for r in mine if r["kind"] == "reference"} | set(best)
         assert all(r["trained_on"] == "mujoco" for r in mine if r["engine"] == "pybullet")
     assert results["skipped"] == []
+    # Each track's headroom: its best reference against its best learned row, and which learned rows beat the
+    # track's reference (the whole interval of their probability of improvement above one half).
+    assert [(h["track"], h["hand"]) for h in results["headroom"]] == [(t, "ssg") for t in ("control", "select",
+                                                                                          "design")]
+    for h in results["headroom"]:
+        mine = {r["policy"]: r for r in rows if r["track"] == h["track"] and r["engine"] == "mujoco"}
+        assert mine[h["best_learned"]["policy"]]["best_learned"]
+        assert h["best_reference"]["iqm"] == max(r["iqm"] for r in mine.values() if r["kind"] == "reference")
+        assert h["gap"] == h["best_reference"]["iqm"] - h["best_learned"]["iqm"]
+        assert h["learned_beating_reference"] == [p for p, r in mine.items() if r["kind"] == "learned"
+                                                  and r["p_improvement_ci95"][0] > 0.5]
+    # The run's cost: every unit's wall time, transfer units included.
+    records = _records(quick_run)
+    assert results["cost"]["units"] == len(records)
+    assert results["cost"]["worker_seconds"] == pytest.approx(sum(r["wall_seconds"] for r in records))
     # The page is the rendering of the results file, and the curves it shows exist.
     assert (quick_run / "leaderboard.md").read_text() == render(results)
+    assert render(results).count("**Headroom**") == 3 and "of worker time" in render(results)
     for c in results["curves"]:
         assert (quick_run / c["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert len(c["iqm"]) == len(c["steps"]) == len(c["q25"])
@@ -288,3 +304,28 @@ def test_the_recorder_keeps_the_best_distinct_feasible_points():
     rec(np.array([[0.8, 0.9], [0.5, 0.6]]))  # a point seen before counts once
     assert [u.tolist() for u in rec.best(2)] == [[0.8, 0.9], [0.5, 0.6]]  # 0.9 is infeasible
     assert len(rec.best(10)) == 3 and _Recorder(objective).best(3) == []
+
+
+def test_status_counts_the_finished_units_and_estimates_the_rest(quick_run, tmp_path, capsys):
+    from scoop_gym.agents.leaderboard.status import run_status
+
+    from scoop_gym.cli import main
+
+    records = _records(quick_run)
+    rows = run_status(quick_run, quick=True, hands="ssg", engines="mujoco,pybullet")
+    assert sum(r.done for r in rows) == sum(r.total for r in rows) == len(records)
+    assert all(r.seconds_left == 0.0 for r in rows)
+    assert sum(r.seconds_done for r in rows) == pytest.approx(sum(r["wall_seconds"] for r in records))
+    # A run a third of the way: the same plan, fewer records; the rest is estimated where something finished.
+    lines = (quick_run / "runs.jsonl").read_text().splitlines()
+    (tmp_path / "runs.jsonl").write_text("\n".join(lines[:len(lines) // 3]) + "\n")
+    part = run_status(tmp_path, quick=True, hands="ssg", engines="mujoco,pybullet")
+    assert 0 < sum(r.done for r in part) == len(lines) // 3 < sum(r.total for r in part)
+    assert all(r.engine == "mujoco" for r in part if r.done < r.total)  # no transfer column before its track's end
+    for r in part:
+        if r.done == r.total:
+            assert r.seconds_left == 0.0
+        elif r.estimated_from == "this row":
+            assert r.seconds_left > 0.0 and r.done > 0
+    assert main(["leaderboard", "--status", *ARGS, "--out", str(tmp_path)]) == 0
+    assert f"{len(lines) // 3} of " in capsys.readouterr().out

@@ -16,7 +16,9 @@ def _ci(value, ci) -> str:
 
 
 def _seconds(s: float) -> str:
-    return f"{s:.1f} s" if s < 120 else f"{s / 60:.1f} min"
+    if s < 120:
+        return f"{s:.1f} s"
+    return f"{s / 60:.1f} min" if s < 7200 else f"{s / 3600:.1f} h"
 
 
 def _header(results: dict) -> list[str]:
@@ -28,6 +30,7 @@ def _header(results: dict) -> list[str]:
     mujoco = f", MuJoCo model version {stamp['mujoco_model_version']}" if "mujoco_model_version" in stamp else ""
     transfer = (f"; also evaluated on {', '.join(engines[1:])}: the references and each track's best learned row"
                 if engines[1:] else "")
+    cost = results["cost"]
     lines = [f"# Learning benchmark{' (quick run)' if results['quick'] else ''}", "",
              f"Physics version {stamp['physics_version']}{mujoco}; dependency set {prov['dependencies']} ({lock}). "
              f"Trained and evaluated on {engines[0]}{transfer}.", "",
@@ -38,8 +41,24 @@ def _header(results: dict) -> list[str]:
              f"{round(100 * p['confidence'])} % stratified-bootstrap intervals over seeds ({p['bootstrap_reps']} "
              f"resamples); P(> ref): probability of improvement over the track's reference row "
              f"({p['poi_reps']} resamples), after Agarwal et al. 2021 (rliable).", "",
-             f"Made from `results.json` ({results['created']}, manifest {results['manifest_sha256']}).", ""]
+             f"Made from `results.json` ({results['created']}, manifest {results['manifest_sha256']}). The whole "
+             f"run: {cost['units']} units, {_seconds(cost['worker_seconds'])} of worker time (each unit's own wall "
+             f"time, summed), {_seconds(cost['worker_seconds'] / 2)} on 2 workers kept busy.", ""]
     return lines
+
+
+def _headroom(results: dict, track: str, hand: str) -> list[str]:
+    entry = next((h for h in results["headroom"] if h["track"] == track and h["hand"] == hand), None)
+    if entry is None:
+        return []
+    ref, best = entry["best_reference"], entry["best_learned"]
+    beating = entry["learned_beating_reference"]
+    verdict = (f"Learned rows that beat `{entry['reference']}` (P(> ref) interval above 0.5): "
+               f"{', '.join(f'`{b}`' for b in beating)}." if beating else
+               f"No learned row beats `{entry['reference']}` (none has its P(> ref) interval above 0.5).")
+    return [f"**Headroom** ({entry['split']}): the best reference, {ref['label']}, IQM "
+            f"{_ci(ref['iqm'], ref['iqm_ci95'])}, against the best learned row, {best['label']}, "
+            f"{_ci(best['iqm'], best['iqm_ci95'])}: {entry['gap']:+.2f}. {verdict}", ""]
 
 
 def _table(results: dict, track: str, hand: str) -> list[str]:
@@ -88,7 +107,7 @@ def render(results: dict) -> str:
             table = _table(results, track, hand)
             if not table:
                 continue
-            lines += [f"### {hand}", "", *table, ""]
+            lines += [f"### {hand}", "", *table, "", *_headroom(results, track, hand)]
             if (track, hand) in curves:
                 lines += [f"![{track} {hand}: training success over env steps, IQM and 25–75 % band over seeds]"
                           f"({curves[(track, hand)]})", ""]

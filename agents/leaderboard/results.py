@@ -98,6 +98,34 @@ def _row(plan: Plan, units: list[Unit], records: list[dict], scores: dict, refer
     return row
 
 
+def headroom(rows: list[dict], engine: str) -> list[dict]:
+    """Per track and hand on ``engine``, on each row's first split: the best reference row (highest IQM; the
+    oracle where the track has one) against the best learned row, both with their IQM intervals, and the learned
+    rows that beat the track's reference, those whose probability of improvement over it has its whole
+    interval above one half."""
+    out = []
+    keys = dict.fromkeys((r["track"], r["hand"]) for r in rows if r["engine"] == engine)  # in the rows' order
+    for track, hand in keys:
+        mine = [r for r in rows if r["track"] == track and r["hand"] == hand and r["engine"] == engine]
+        references = [r for r in mine if r["kind"] == "reference"]
+        learned = [r for r in mine if r["kind"] == "learned"]
+        if not references or not learned:
+            continue
+
+        def brief(r: dict) -> dict:
+            return {"policy": r["policy"], "label": r["label"], "iqm": r["iqm"], "iqm_ci95": r["iqm_ci95"]}
+
+        reference = max(references, key=lambda r: r["iqm"])  # ties: the manifest's first
+        best = next((r for r in learned if r["best_learned"]), max(learned, key=lambda r: r["iqm"]))
+        beating = [r["policy"] for r in learned
+                   if r["p_improvement_ci95"] is not None and r["p_improvement_ci95"][0] > 0.5]
+        out.append({"track": track, "hand": hand, "engine": engine, "split": best["split"],
+                    "reference": mine[0]["reference"], "best_reference": brief(reference),
+                    "best_learned": brief(best), "gap": reference["iqm"] - best["iqm"],
+                    "learned_beating_reference": beating})
+    return out
+
+
 def build_results(plan: Plan, records: dict[str, dict], transfers: list[Unit]) -> dict:
     """The results of a finished plan (every unit and transfer unit has its record)."""
     units = plan.units + transfers
@@ -133,4 +161,9 @@ def build_results(plan: Plan, records: dict[str, dict], transfers: list[Unit]) -
             "quick_overrides": plan.protocol.get("overrides"), "engines": plan.engines, "tracks": plan.tracks,
             "hands": plan.hands, "stamps": {e: provenance.result_stamp(e) for e in plan.engines},
             "provenance": deps, "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "rows": rows, "curves": curves, "skipped": plan.skipped}
+            "rows": rows, "curves": curves, "skipped": plan.skipped,
+            "headroom": headroom(rows, plan.engine),
+            # Every unit's own wall time summed: the run's cost in worker time, whatever the sessions and pauses
+            # between them (a unit's time is from its start to its record, on one worker).
+            "cost": {"units": len(units), "worker_seconds": float(sum(records[u.key]["wall_seconds"]
+                                                                       for u in units))}}

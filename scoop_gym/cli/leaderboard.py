@@ -29,6 +29,9 @@ def add_commands(sub) -> None:
     p.add_argument("--workers", type=int, default=1, help="units run at once (default: 1)")
     p.add_argument("--manifest", default=None, help="another manifest file (same schema)")
     p.add_argument("--out", required=True, help="the run folder (created; re-run the same command to resume)")
+    p.add_argument("--status", action="store_true",
+                   help="run nothing: show what OUT holds of the plan (with the same --quick, --track, --hand, "
+                        "--engine, --manifest), the worker time spent and an estimate of what is left")
     p.set_defaults(func=cmd_leaderboard)
 
 
@@ -36,6 +39,13 @@ def cmd_leaderboard(args: argparse.Namespace) -> int:
     from scoop_gym.agents.leaderboard.run import BOARD_FILE, RESULTS_FILE, run_leaderboard
 
     check_positive("--workers", args.workers)
+    if args.status:
+        from scoop_gym.agents.leaderboard.status import format_status, run_status
+
+        rows = run_status(args.out, quick=args.quick, tracks=args.track, hands=args.hand, engines=args.engine,
+                          manifest=args.manifest)
+        print(format_status(rows, workers=max(args.workers, 2)))
+        return 0
     results = run_leaderboard(args.out, quick=args.quick, tracks=args.track, hands=args.hand, engines=args.engine,
                               workers=args.workers, manifest=args.manifest)
     out = Path(args.out)
