@@ -11,7 +11,9 @@ KINDs: ``exp1`` and ``versus`` (the ``result.json`` of ``scoop-gym experiment 1`
 the reference), ``labels`` (the ``labels.json`` that ``scoop-gym collect`` writes beside a dataset), each rendered
 with the command's own report function, less its heading; and ``table`` (``FILE#NAME``: one Markdown table of a
 file of several, such as the ``docs/design/tables.json`` that ``scripts/design_tables.py`` builds from the design
-study's run folders), ``cylinders`` (the JSON of ``scripts/softhand_cylinders.py``).
+study's run folders), ``cylinders`` (the JSON of ``scripts/softhand_cylinders.py``), ``leaderboard`` (the
+``results.json`` of ``scoop-gym leaderboard``, copied with its ``curves/`` into a folder beside the page: the
+board as the run's own ``leaderboard.md`` has it, less its title, its figures' paths from the page).
 
     python scripts/render_docs.py          # rewrite the blocks in place
     python scripts/render_docs.py --check  # exit 1 if a page differs from its rendering (tests/test_docs_tables.py)
@@ -81,8 +83,14 @@ def _table(entry: dict) -> str:
     return entry["markdown"]
 
 
+def _leaderboard(results: dict, folder: str) -> str:
+    from scoop_gym.agents.leaderboard.render import render
+
+    return render(results, image_prefix=f"{folder}/", title=False) + "\n"
+
+
 RENDERERS = {"exp1": _exp1, "versus": _versus, "selection": _selection, "labels": _labels, "table": _table,
-             "cylinders": _cylinders}
+             "cylinders": _cylinders, "leaderboard": _leaderboard}
 
 
 def render_page(text: str, root: Path = ROOT) -> str:
@@ -97,6 +105,8 @@ def render_page(text: str, root: Path = ROOT) -> str:
             if name not in result:
                 raise ValueError(f"{path} has no table {name!r}; it has {', '.join(result)}")
             result = result[name]
+        if kind == "leaderboard":  # its figures are files beside its results, linked from the page's folder
+            return opening + _leaderboard(result, Path(path).parent.relative_to("docs").as_posix()) + closing
         return opening + RENDERERS[kind](result) + closing
     return BLOCK.sub(one, text)
 

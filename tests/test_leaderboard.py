@@ -223,13 +223,27 @@ def test_quick_run_results_rows(quick_run):
         assert h["gap"] == h["best_reference"]["iqm"] - h["best_learned"]["iqm"]
         assert h["learned_beating_reference"] == [p for p, r in mine.items() if r["kind"] == "learned"
                                                   and r["p_improvement_ci95"][0] > 0.5]
+    # The design rule of issue 24: a method that runs trials replaces the GA if it beats it within 5x its cost.
+    [verdict] = results["design_verdict"]
+    assert {c["policy"] for c in verdict["candidates"]} == {"rollout-search", "ga-rerank", "ppo-rollout"}
+    ga_cost = design["ga"]["cost"]["seconds_per_pair"]
+    for c in verdict["candidates"]:
+        assert c["cost_ratio"] == pytest.approx(design[c["policy"]]["cost"]["seconds_per_pair"] / ga_cost)
+        assert c["qualifies"] == (design[c["policy"]]["p_improvement_ci95"][0] > 0.5 and c["cost_ratio"] <= 5.0)
+    qualifying = [c for c in verdict["candidates"] if c["qualifies"]]
+    assert verdict["default"] == (max(qualifying, key=lambda c: c["iqm"])["policy"] if qualifying else None)
     # The run's cost: every unit's wall time, transfer units included.
     records = _records(quick_run)
     assert results["cost"]["units"] == len(records)
     assert results["cost"]["worker_seconds"] == pytest.approx(sum(r["wall_seconds"] for r in records))
     # The page is the rendering of the results file, and the curves it shows exist.
     assert (quick_run / "leaderboard.md").read_text() == render(results)
-    assert render(results).count("**Headroom**") == 3 and "of worker time" in render(results)
+    page = render(results)
+    assert page.count("**Headroom**") == 3 and "of worker time" in page and "**Design with rollouts**" in page
+    # Embedded in a docs page (scripts/render_docs.py's leaderboard block): no title, figures from the page's folder.
+    embedded = render(results, image_prefix="leaderboard/", title=False)
+    assert not embedded.startswith("# ")
+    assert embedded.count("](leaderboard/curves/") == len({c["png"] for c in results["curves"]})
     for c in results["curves"]:
         assert (quick_run / c["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert len(c["iqm"]) == len(c["steps"]) == len(c["q25"])

@@ -21,7 +21,7 @@ def _seconds(s: float) -> str:
     return f"{s / 60:.1f} min" if s < 7200 else f"{s / 3600:.1f} h"
 
 
-def _header(results: dict) -> list[str]:
+def _header(results: dict, title: bool) -> list[str]:
     p, prov = results["protocol"], results["provenance"]
     engines = results["engines"]
     stamp = results["stamps"][engines[0]]
@@ -31,7 +31,7 @@ def _header(results: dict) -> list[str]:
     transfer = (f"; also evaluated on {', '.join(engines[1:])}: the references and each track's best learned row"
                 if engines[1:] else "")
     cost = results["cost"]
-    lines = [f"# Learning benchmark{' (quick run)' if results['quick'] else ''}", "",
+    lines = ([f"# Learning benchmark{' (quick run)' if results['quick'] else ''}", ""] if title else []) + [
              f"Physics version {stamp['physics_version']}{mujoco}; dependency set {prov['dependencies']} ({lock}). "
              f"Trained and evaluated on {engines[0]}{transfer}.", "",
              f"Seeds {', '.join(map(str, p['seeds']))} per learned row and per stochastic reference (one for a "
@@ -92,9 +92,39 @@ def _table(results: dict, track: str, hand: str) -> list[str]:
     return lines
 
 
-def render(results: dict) -> str:
-    """The leaderboard page (Markdown) of ``results`` (the dict in ``results.json``)."""
-    lines = _header(results)
+def _design_verdict(results: dict, hand: str) -> list[str]:
+    entry = next((v for v in results.get("design_verdict", []) if v["hand"] == hand), None)
+    if entry is None or not entry["candidates"]:
+        return []
+    ref, limit = entry["reference"], entry["cost_limit"]
+    parts = []
+    for c in entry["candidates"]:
+        training = "" if c["training_seconds"] is None else f", after {_seconds(c['training_seconds'])} of training"
+        parts.append(f"{c['label']} {_ci(c['iqm'], c['iqm_ci95'])}, P(> {ref}) "
+                     f"{_ci(c['p_improvement'], c['p_improvement_ci95'])} at {c['cost_ratio']:.1f}× its seconds per "
+                     f"pair{training}")
+    if entry["default"]:
+        winner = next(c for c in entry["candidates"] if c["policy"] == entry["default"])
+        verdict = (f"{winner['label']} beats the GA within {limit:g}× its cost: by issue 24's rule it becomes "
+                   f"`scoop-gym design`'s default.")
+    else:
+        verdict = (f"No method that uses rollouts beats the GA's designs within {limit:g}× its cost per pair: the "
+                   f"GA stays `scoop-gym design`'s default.")
+    ga = _ci(entry["reference_iqm"], entry["reference_iqm_ci95"])
+    return [f"**Design with rollouts** (against `{ref}`, IQM {ga}, {entry['reference_seconds_per_pair']:.2f} s per "
+            f"pair): {'; '.join(parts)}. {verdict}", ""]
+
+
+def render(results: dict, image_prefix: str = "", title: bool = True) -> str:
+    """The leaderboard page (Markdown) of ``results`` (the dict in ``results.json``).
+
+    Args:
+        results: the results.
+        image_prefix: put before each curve's path (relative to ``results.json``'s folder): the path from the page
+            to that folder, e.g. ``"leaderboard/"`` for docs/leaderboard.md showing docs/leaderboard/results.json.
+        title: begin with the page's title (a page that embeds the board has its own).
+    """
+    lines = _header(results, title)
     curves = {(c["track"], c["hand"]): c["png"] for c in results["curves"]}
     for track in results["tracks"]:
         rows = [r for r in results["rows"] if r["track"] == track]
@@ -108,9 +138,11 @@ def render(results: dict) -> str:
             if not table:
                 continue
             lines += [f"### {hand}", "", *table, "", *_headroom(results, track, hand)]
+            if track == "design":
+                lines += _design_verdict(results, hand)
             if (track, hand) in curves:
                 lines += [f"![{track} {hand}: training success over env steps, IQM and 25–75 % band over seeds]"
-                          f"({curves[(track, hand)]})", ""]
+                          f"({image_prefix}{curves[(track, hand)]})", ""]
     if results["skipped"]:
         lines += ["## Not run", ""]
         lines += [f"- {s['track']}, {s['policy']} ({s['hand']}): {s['reason']}" for s in results["skipped"]]

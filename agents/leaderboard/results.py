@@ -95,6 +95,9 @@ def _row(plan: Plan, units: list[Unit], records: list[dict], scores: dict, refer
         row["cost"] = {"evaluations_per_pair": float(np.mean([s["evaluations_per_pair"] for s in h])),
                        "trials_per_pair": float(np.mean([s.get("design_trials_per_pair", 0.0) for s in h])),
                        "seconds_per_pair": float(np.mean([s["design_seconds_per_pair"] for s in h]))}
+        # Rollouts while designing (trials per pair), or in training (an amortized designer's rollout reward).
+        objective = ((cfg.get("hyperparams") or {}).get("env_kwargs") or {}).get("objective")
+        row["uses_rollouts"] = row["cost"]["trials_per_pair"] > 0 or objective == "rollout"
     return row
 
 
@@ -123,6 +126,46 @@ def headroom(rows: list[dict], engine: str) -> list[dict]:
                     "reference": mine[0]["reference"], "best_reference": brief(reference),
                     "best_learned": brief(best), "gap": reference["iqm"] - best["iqm"],
                     "learned_beating_reference": beating})
+    return out
+
+
+DESIGN_COST_LIMIT = 5.0
+"""Issue 24's rule: a design method that runs trials becomes ``scoop-gym design``'s default if its designs beat the
+quasi-static GA's in dynamics at no more than this many times the GA's seconds per pair."""
+
+
+def design_verdict(rows: list[dict], engine: str, reference: str = "ga") -> list[dict]:
+    """Per hand on ``engine``: each design method that uses rollouts (trials while designing, or an amortized
+    designer trained on the rollout reward: the row's ``uses_rollouts``) against ``reference`` (the GA on the
+    quasi-static objective): its IQM, its probability of improvement over the GA with the interval, and its
+    seconds per pair over the GA's; it qualifies if it beats the GA (the whole interval above one half) within
+    :data:`DESIGN_COST_LIMIT`. ``default``: the qualifying method with the highest IQM, or None (the GA stays). An
+    amortized designer's seconds per pair leave out its training: ``training_seconds`` (per seed) gives it."""
+    out = []
+    design = [r for r in rows if r["track"] == "design" and r["engine"] == engine]
+    for hand in dict.fromkeys(r["hand"] for r in design):
+        mine = {r["policy"]: r for r in design if r["hand"] == hand}
+        ga = mine.get(reference)
+        if ga is None:
+            continue
+        ga_cost = ga["cost"]["seconds_per_pair"]
+        candidates = []
+        for r in mine.values():
+            if not r.get("uses_rollouts") or r["p_improvement_ci95"] is None:
+                continue
+            ratio = r["cost"]["seconds_per_pair"] / ga_cost if ga_cost > 0 else float("inf")
+            beats = r["p_improvement_ci95"][0] > 0.5
+            candidates.append({"policy": r["policy"], "label": r["label"], "kind": r["kind"], "iqm": r["iqm"],
+                               "iqm_ci95": r["iqm_ci95"], "p_improvement": r["p_improvement"],
+                               "p_improvement_ci95": r["p_improvement_ci95"],
+                               "seconds_per_pair": r["cost"]["seconds_per_pair"], "cost_ratio": ratio,
+                               "training_seconds": r["wall_seconds"] if r["kind"] == "learned" else None,
+                               "beats": beats, "qualifies": beats and ratio <= DESIGN_COST_LIMIT})
+        qualifying = [c for c in candidates if c["qualifies"]]
+        out.append({"hand": hand, "engine": engine, "reference": reference, "reference_iqm": ga["iqm"],
+                    "reference_iqm_ci95": ga["iqm_ci95"], "reference_seconds_per_pair": ga_cost,
+                    "cost_limit": DESIGN_COST_LIMIT, "candidates": candidates,
+                    "default": max(qualifying, key=lambda c: c["iqm"])["policy"] if qualifying else None})
     return out
 
 
@@ -163,6 +206,8 @@ def build_results(plan: Plan, records: dict[str, dict], transfers: list[Unit]) -
             "provenance": deps, "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "rows": rows, "curves": curves, "skipped": plan.skipped,
             "headroom": headroom(rows, plan.engine),
+            "design_verdict": design_verdict(rows, plan.engine, plan.manifest["tracks"].get("design", {}).get(
+                "reference", "ga")) if "design" in plan.tracks else [],
             # Every unit's own wall time summed: the run's cost in worker time, whatever the sessions and pauses
             # between them (a unit's time is from its start to its record, on one worker).
             "cost": {"units": len(units), "worker_seconds": float(sum(records[u.key]["wall_seconds"]
