@@ -343,3 +343,21 @@ def test_status_counts_the_finished_units_and_estimates_the_rest(quick_run, tmp_
             assert r.seconds_left > 0.0 and r.done > 0
     assert main(["leaderboard", "--status", *ARGS, "--out", str(tmp_path)]) == 0
     assert f"{len(lines) // 3} of " in capsys.readouterr().out
+
+
+def test_pauses_from_outside_leave_the_units_wall_times(tmp_path):
+    from scoop_gym.agents.leaderboard.pauses import active_seconds, read_pauses, without_pauses
+
+    record = {"wall_seconds": 100.0, "finished": "2026-12-24T05:01:40+00:00"}  # ran 05:00:00-05:01:40
+    (tmp_path / "pauses.jsonl").write_text(
+        '{"start": "2026-12-24T04:59:00+00:00", "end": "2026-12-24T05:00:10+00:00", "why": "bench"}\n'
+        '{"start": "2026-12-24T05:01:00+00:00", "end": "2026-12-24T05:01:20+00:00"}\n'
+        '{"start": "2026-12-24T06:00:00+00:00", "end": "2026-12-24T06:10:00+00:00"}\n')
+    pauses = read_pauses(tmp_path)
+    assert active_seconds(record, pauses) == pytest.approx(100.0 - 10.0 - 20.0)  # the overlaps only
+    assert without_pauses({"k": record}, pauses)["k"]["paused_seconds"] == pytest.approx(30.0)
+    assert record["wall_seconds"] == 100.0  # the record itself is left as it is
+    assert read_pauses(tmp_path / "nowhere") == []
+    (tmp_path / "pauses.jsonl").write_text('{"start": "2026-12-24T05:00:00+00:00"}\n')
+    with pytest.raises(ValueError, match="pauses.jsonl:1"):
+        read_pauses(tmp_path)

@@ -21,6 +21,11 @@ def _seconds(s: float) -> str:
     return f"{s / 60:.1f} min" if s < 7200 else f"{s / 3600:.1f} h"
 
 
+def _paused(cost: dict) -> str:
+    paused = cost.get("paused_seconds_left_out", 0.0)
+    return f", less {_seconds(paused)} of pauses from outside (`pauses.jsonl`)" if paused else ""
+
+
 def _header(results: dict, title: bool) -> list[str]:
     p, prov = results["protocol"], results["provenance"]
     engines = results["engines"]
@@ -43,7 +48,7 @@ def _header(results: dict, title: bool) -> list[str]:
              f"({p['poi_reps']} resamples), after Agarwal et al. 2021 (rliable).", "",
              f"Made from `results.json` ({results['created']}, manifest {results['manifest_sha256']}). The whole "
              f"run: {cost['units']} units, {_seconds(cost['worker_seconds'])} of worker time (each unit's own wall "
-             f"time, summed), {_seconds(cost['worker_seconds'] / 2)} on 2 workers kept busy.", ""]
+             f"time, summed{_paused(cost)}), {_seconds(cost['worker_seconds'] / 2)} on 2 workers kept busy.", ""]
     return lines
 
 

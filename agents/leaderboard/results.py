@@ -211,4 +211,6 @@ def build_results(plan: Plan, records: dict[str, dict], transfers: list[Unit]) -
             # Every unit's own wall time summed: the run's cost in worker time, whatever the sessions and pauses
             # between them (a unit's time is from its start to its record, on one worker).
             "cost": {"units": len(units), "worker_seconds": float(sum(records[u.key]["wall_seconds"]
-                                                                       for u in units))}}
+                                                                       for u in units)),
+                     "paused_seconds_left_out": float(sum(records[u.key].get("paused_seconds", 0.0)
+                                                          for u in units))}}

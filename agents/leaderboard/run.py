@@ -8,7 +8,8 @@
 * ``units/<unit>/`` — the run folders of learned units (model, monitor logs, config, curve), their ``eval-*.json``;
   ``data/<unit>/`` — the ``select`` track's dataset and CNN;
 * ``results.json`` (:mod:`.results`), ``curves/<track>-<hand>-<engine>.png`` (:mod:`.curves`) and
-  ``leaderboard.md`` (:func:`.render.render` of ``results.json``).
+  ``leaderboard.md`` (:func:`.render.render` of ``results.json``);
+* optionally ``pauses.jsonl``, stops of the run from outside, left out of the units' wall times (:mod:`.pauses`).
 
 The whole run holds ``OUT``'s lock (:func:`scoop_gym.runlock.exclusive_run`): one writer per folder. Units run
 in dependency order, in waves: the artifacts (in this process: collection has its own pool), then every unit
@@ -28,6 +29,7 @@ from scoop_gym.jsonl import appender, read_jsonl
 from scoop_gym.runlock import exclusive_run
 
 from .manifest import Plan, Unit, make_plan, transfer_unit
+from .pauses import read_pauses, without_pauses
 from .render import render
 from .results import CURVES_DIR, best_learned, build_results
 
@@ -151,6 +153,6 @@ def run_leaderboard(out: str | os.PathLike, quick: bool = False, tracks=None, ha
         finally:
             if bar is not None:
                 bar.close()
-        results = build_results(plan, done, transfers)
+        results = build_results(plan, without_pauses(done, read_pauses(out)), transfers)
         write_outputs(out, results)
     return results

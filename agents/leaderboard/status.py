@@ -19,6 +19,7 @@ from pathlib import Path
 from scoop_gym.jsonl import read_jsonl
 
 from .manifest import make_plan
+from .pauses import read_pauses, without_pauses
 
 
 @dataclass
@@ -44,6 +45,7 @@ def run_status(out: str | os.PathLike, quick: bool = False, tracks=None, hands=N
     plan = make_plan(quick, tracks, hands, engines, manifest)
     log = Path(out) / RUNS_FILE
     done = {row["key"]: row for row in read_jsonl(log, "key")} if log.exists() else {}
+    done = without_pauses(done, read_pauses(out))
     settled = {(u.track, u.hand) for u in plan.units if u.kind != "artifact"}
     settled -= {(u.track, u.hand) for u in plan.units if u.kind != "artifact" and u.key not in done}
     transfers = [u for u in transfer_units(plan, done) if (u.track, u.hand) in settled]
