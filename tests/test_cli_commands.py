@@ -144,6 +144,19 @@ def test_design_then_fidelity_from_the_command_line(tmp_path, capsys):
     assert "Spearman" in capsys.readouterr().out
 
 
+def test_design_with_rerank_from_the_command_line(tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["design", "--hand", "ssg", "--objects", "drink_can", "--orientations", "1", "--population", "8",
+                 "--stall-generations", "1", "--workers", "1", "--rerank", "2", "--rerank-trials", "1",
+                 "--out", str(run)]) == 0
+    [row] = [json.loads(line) for line in (run / "designs.jsonl").read_text().splitlines()]
+    assert row["rerank_trials_run"] == 2 * 1 and len(row["rerank_rates"]) == 2
+    assert json.loads((run / "run.json").read_text())["rerank"] == 2
+    assert "re-ranked by trials on 1 pairs" in capsys.readouterr().out
+    assert main(["design", "--hand", "ssg", "--objective", "rollout", "--rerank", "2", "--out", str(tmp_path / "x")]) \
+        == 2  # a clear error: re-ranking is for the quasi-static objective's candidates
+
+
 def test_bench_runs_at_the_physics_asked_and_writes_its_figures(tmp_path, monkeypatch):
     # The benchmarks take a minute or more (tests/test_bench.py checks their parts): check the plumbing.
     import scoop_gym.agents.design.bench as design_bench

@@ -307,19 +307,6 @@ def test_a_second_writer_is_refused(quick_run):
         run_leaderboard(quick_run, quick=True, tracks="control", hands="ssg", progress=False)
 
 
-def test_the_recorder_keeps_the_best_distinct_feasible_points():
-    from scoop_gym.agents.leaderboard.design import _Recorder
-
-    def objective(U):
-        return U[:, 0].copy(), U[:, 1] > 0.5
-
-    rec = _Recorder(objective)
-    rec(np.array([[0.9, 0.1], [0.8, 0.9], [0.3, 0.7]]))
-    rec(np.array([[0.8, 0.9], [0.5, 0.6]]))  # a point seen before counts once
-    assert [u.tolist() for u in rec.best(2)] == [[0.8, 0.9], [0.5, 0.6]]  # 0.9 is infeasible
-    assert len(rec.best(10)) == 3 and _Recorder(objective).best(3) == []
-
-
 def test_status_counts_the_finished_units_and_estimates_the_rest(quick_run, tmp_path, capsys):
     from scoop_gym.agents.leaderboard.status import run_status
 

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from scoop_gym.agents.design import optimizers
 from scoop_gym.agents.design.objectives import OBJECTIVES, QuasiStaticObjective, RolloutObjective
+from scoop_gym.agents.design.rerank import CandidateRecorder, rerank, trial_seed
 
 from scoop_gym.design.space import SPACE_DIM, from_unit_cube
 from scoop_gym.grasp.quality import DEFAULT_QUALITY, QUALITY_METRICS
@@ -31,8 +32,11 @@ from scoop_gym.jsonl import appender, pin_settings, read_jsonl
 from scoop_gym.objects import ObjectSpec
 from scoop_gym.parallel import check_backend, run_tasks
 from scoop_gym.provenance import LEGACY_STAMP, result_stamp
+from scoop_gym.sim import check_engine
 
 OPTIMIZERS = ("ga", "random", "cmaes")
+RERANK_OFF = {"rerank": 0, "rerank_trials": 3, "rerank_engine": "mujoco"}
+"""The re-ranking settings of a run folder written before they existed (none)."""
 DESIGNS_FILE = "designs.jsonl"
 SETTINGS_FILE = "run.json"
 
@@ -96,6 +100,11 @@ class DesignSettings:
     tolerance: float = 1e-3
     rollout_trials: int = 3
     gap: float = NOMINAL_GAP
+    # Re-rank the optimizer's best distinct feasible candidates by scripted trials (agents/design/rerank.py):
+    # how many (0: no re-ranking), trials each, and the engine that runs them.
+    rerank: int = 0
+    rerank_trials: int = 3
+    rerank_engine: str = "mujoco"
 
     def check(self) -> None:
         if self.optimizer not in OPTIMIZERS:
@@ -108,15 +117,25 @@ class DesignSettings:
             raise ValueError("budget_match is for the random and cmaes optimizers (it matches a GA run)")
         if not (self.tolerance >= 0):
             raise ValueError(f"tolerance must be >= 0, got {self.tolerance}")
-        for name in ("budget", "population", "rollout_trials", "orientations", "stall_generations"):
+        for name in ("budget", "population", "rollout_trials", "orientations", "stall_generations", "rerank_trials"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.rerank < 0:
+            raise ValueError(f"rerank must be >= 0 candidates, got {self.rerank}")
+        if self.rerank and self.objective != "gii":
+            raise ValueError("rerank re-ranks the quasi-static objective's candidates: use it with objective 'gii'")
+        check_engine(self.rerank_engine)
 
 
-def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None = None) -> dict:
+def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None = None,
+                rerank_seed: int | None = None) -> dict:
     """Optimize one pair; the JSON row (SI units) that goes into ``designs.jsonl``.
 
-    ``budget`` overrides ``settings.budget`` for random search and CMA-ES (matched budgets).
+    ``budget`` overrides ``settings.budget`` for random search and CMA-ES (matched budgets). With
+    ``settings.rerank``, the optimizer's best distinct feasible candidates are re-ranked by scripted trials
+    (:mod:`~scoop_gym.agents.design.rerank`), seeded ``rerank_seed`` (default
+    :func:`~scoop_gym.agents.design.rerank.trial_seed` of the run's seed and the pair); ``seconds`` includes
+    them, and the row records their count (``rerank_trials_run``) and each candidate's rate.
     """
     budget = settings.budget if budget is None else int(budget)
     start = time.perf_counter()
@@ -127,16 +146,27 @@ def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None =
     else:
         objective = RolloutObjective(settings.hand, pair.obj, pair.wall_angle, settings.rollout_trials,
                                      seed=settings.seed)
+    recorder = CandidateRecorder(objective) if settings.rerank else None
+    scored = objective if recorder is None else recorder
     if settings.optimizer == "ga":
-        result = optimizers.genetic_algorithm(objective, SPACE_DIM, rng, population=settings.population,
+        result = optimizers.genetic_algorithm(scored, SPACE_DIM, rng, population=settings.population,
                                               stall_generations=settings.stall_generations,
                                               tolerance=settings.tolerance)
     elif settings.optimizer == "random":
-        result = optimizers.random_search(objective, SPACE_DIM, rng, budget=budget, batch=settings.population)
+        result = optimizers.random_search(scored, SPACE_DIM, rng, budget=budget, batch=settings.population)
     else:
-        result = optimizers.cma_es(objective, SPACE_DIM, rng, budget=budget)
+        result = optimizers.cma_es(scored, SPACE_DIM, rng, budget=budget)
+    u, score, feasible, reranked = result.x, float(result.score), bool(result.feasible), {}
+    candidates = recorder.best(settings.rerank) if recorder is not None else []
+    if candidates:  # none feasible: the optimizer's own winner stands
+        seed = trial_seed(settings.seed, pair.index) if rerank_seed is None else int(rerank_seed)
+        best, rates = rerank(settings.hand, pair.obj, pair.wall_angle, [c for c, _ in candidates],
+                             settings.rerank_trials, seed, settings.rerank_engine)
+        u, score, feasible = candidates[best][0], candidates[best][1], True
+        reranked = {"rerank_trials_run": len(candidates) * settings.rerank_trials, "rerank_rates": rates,
+                    "rerank_pick": best}
     seconds = time.perf_counter() - start
-    x = from_unit_cube(result.x)
+    x = from_unit_cube(u)
     # The quasi-static verdict (GII) of the winner, whatever objective chose it (for the fidelity study).
     evaluator = objective.evaluator if isinstance(objective, QuasiStaticObjective) else \
         TopGraspEvaluator(settings.hand, pair.obj, pair.wall_angle, settings.gap)
@@ -146,10 +176,11 @@ def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None =
     return {
         "pair": pair.name, "index": pair.index, "object": pair.obj.name, "wall_angle": pair.wall_angle,
         "hand": settings.hand, "dx": dx, "dy": dy, "length": length, "width": width, "gamma_s": gamma_s,
-        "gamma_h": gamma_h, "objective": float(result.score), "gii": gii, "alignment": verdict.alignment,
-        "feasible": bool(result.feasible), "reason": verdict.reason, "generations": int(result.generations),
+        "gamma_h": gamma_h, "objective": score, "gii": gii, "alignment": verdict.alignment,
+        "feasible": feasible, "reason": verdict.reason, "generations": int(result.generations),
         "evaluations": int(result.evaluations), "seconds": seconds, "seed": settings.seed,
         "optimizer": settings.optimizer, "objective_kind": settings.objective, "quality": settings.quality,
+        **reranked,
     }
 
 
@@ -185,7 +216,7 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     pin_settings(out / SETTINGS_FILE, {**asdict(settings), **result_stamp(), "seed_scheme": SEED_SCHEME},
-                 "a design run", legacy={**LEGACY_STAMP, "seed_scheme": 1})
+                 "a design run", legacy={**LEGACY_STAMP, "seed_scheme": 1, **RERANK_OFF})
     pairs = make_pairs(objects, settings.orientations, settings.seed)
     if limit is not None:
         pairs = pairs[:limit]

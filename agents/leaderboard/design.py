@@ -16,7 +16,8 @@ on the success rate of a few scripted trials of each candidate, on the unit's en
 its best distinct feasible candidates re-ranked by a few trials each on the unit's engine), and a trained designer
 (a ``ScoopDesign-v0`` policy: one forward pass per pair).
 
-The trials a method runs while designing are seeded ``SEARCH_SEED_BASE · (seed + 1) + 1000 · pair + k``, apart from
+The trials a method runs while designing are seeded ``TRIAL_SEED_BASE · (seed + 1) + 1000 · pair + k``
+(:func:`scoop_gym.agents.design.rerank.trial_seed`), apart from
 the evaluation's (``eval_seed · 100000 + ...``, 10,000,000 and up at the protocol's seed 100; the manifest's seeds
 0–4 stay below it), so no method sees the trials it is scored on; they count in its cost as ``trials`` per pair.
 """
@@ -29,8 +30,6 @@ import time
 import numpy as np
 
 DESIGN_KEYS = ("dx", "dy", "length", "width", "gamma_s", "gamma_h")
-SEARCH_SEED_BASE = 1_000_000
-"""Seeds of the trials run while designing (see the module's docstring)."""
 
 
 def make_pairs(cfg: dict, seed: int):
@@ -89,7 +88,9 @@ def _optimize(hand: str, optimizer: str, settings: dict, seed: int, pairs, budge
 
 
 def _search_seed(seed: int, pair) -> int:
-    return SEARCH_SEED_BASE * (int(seed) + 1) + 1000 * pair.index
+    from scoop_gym.agents.design.rerank import trial_seed
+
+    return trial_seed(seed, pair.index)
 
 
 def _design_record(x, evaluations: int, seconds: float, feasible: bool, trials: int = 0) -> dict:
@@ -120,64 +121,26 @@ def _rollout_search(hand: str, settings: dict, seed: int, pairs, engine: str) ->
     return out
 
 
-class _Recorder:
-    """A batch objective that keeps every point it scores (unit cube), with its score and feasibility."""
-
-    def __init__(self, objective):
-        self.objective, self.points, self.scores, self.feasible = objective, [], [], []
-
-    def __call__(self, U: np.ndarray):
-        scores, feasible = self.objective(U)
-        self.points.append(np.array(U, dtype=float, ndmin=2))
-        self.scores.append(np.asarray(scores, dtype=float))
-        self.feasible.append(np.asarray(feasible, dtype=bool))
-        return scores, feasible
-
-    def best(self, k: int) -> list[np.ndarray]:
-        """The ``k`` highest-scoring distinct feasible points (fewer if fewer exist), best first."""
-        if not self.points:
-            return []
-        U, scores, ok = np.concatenate(self.points), np.concatenate(self.scores), np.concatenate(self.feasible)
-        order = [i for i in np.argsort(-scores, kind="stable") if ok[i]]
-        picked: list[np.ndarray] = []
-        for i in order:
-            if not any(np.array_equal(U[i], p) for p in picked):
-                picked.append(U[i])
-            if len(picked) == k:
-                break
-        return picked
-
-
 def _ga_rerank(hand: str, settings: dict, seed: int, pairs, engine: str) -> list[dict]:
     """The GA on the quasi-static objective, then its ``candidates`` best distinct feasible points re-ranked by
-    ``trials`` scripted trials each (the same trials for every candidate); the GA's own winner where none is
-    feasible. Ties keep the quasi-static order."""
-    from scoop_gym.agents.design import optimizers
-    from scoop_gym.agents.design.objectives import QuasiStaticObjective
+    ``trials`` scripted trials each on ``engine`` (``scoop-gym design --rerank``'s method,
+    :func:`~scoop_gym.agents.design.runner.design_pair`, with the design-time trial seeds); the GA's own winner
+    where none is feasible."""
+    from scoop_gym.agents.design.runner import DesignSettings, design_pair
 
-    from scoop_gym.design.space import SPACE_DIM, from_unit_cube, scoop_of
     from scoop_gym.grasp.quality import DEFAULT_QUALITY
-    from scoop_gym.trials import pair_success_rate
 
-    k, trials = int(settings["candidates"]), int(settings["trials"])
+    s = DesignSettings(hand=hand, optimizer="ga", seed=int(seed), quality=settings.get("quality", DEFAULT_QUALITY),
+                       population=int(settings["population"]), stall_generations=int(settings["stall_generations"]),
+                       tolerance=float(settings["tolerance"]), rerank=int(settings["candidates"]),
+                       rerank_trials=int(settings["trials"]), rerank_engine=engine)
+    s.check()
     out = []
     for pair in pairs:
-        start = time.perf_counter()
-        rng = np.random.default_rng(np.random.SeedSequence([int(seed), pair.index]))
-        recorder = _Recorder(QuasiStaticObjective(hand, pair.obj, pair.wall_angle,
-                                                  quality=settings.get("quality", DEFAULT_QUALITY)))
-        result = optimizers.genetic_algorithm(recorder, SPACE_DIM, rng, population=int(settings["population"]),
-                                              stall_generations=int(settings["stall_generations"]),
-                                              tolerance=float(settings["tolerance"]))
-        candidates = recorder.best(k)
-        if not candidates:
-            out.append(_design_record(result.x, result.evaluations, time.perf_counter() - start, result.feasible))
-            continue
-        rates = [pair_success_rate(hand, scoop_of(from_unit_cube(u)), pair.obj, pair.wall_angle, trials,
-                                   seed=_search_seed(seed, pair), engine=engine) for u in candidates]
-        best = int(np.argmax(rates))  # the first of equals: the higher quasi-static score
-        out.append(_design_record(candidates[best], result.evaluations, time.perf_counter() - start, True,
-                                  len(candidates) * trials))
+        row = design_pair(s, pair, rerank_seed=_search_seed(seed, pair))
+        out.append({"x": [float(row[k]) for k in DESIGN_KEYS], "evaluations": int(row["evaluations"]),
+                    "trials": int(row.get("rerank_trials_run", 0)), "seconds": float(row["seconds"]),
+                    "feasible": bool(row["feasible"])})
     return out
 
 

@@ -48,6 +48,12 @@ def _add_design(sub) -> None:
                    help="GA: stop when the best gained < --tolerance over this many generations (default: 3)")
     p.add_argument("--tolerance", type=float, default=1e-3, help="GA stall tolerance (default: 0.001)")
     p.add_argument("--rollout-trials", type=int, default=3, help="trials per design with --objective rollout")
+    p.add_argument("--rerank", type=int, default=0, metavar="K",
+                   help="re-rank the optimizer's K best distinct feasible candidates by scripted trials and keep "
+                        "the one that grasps most often (quasi-static objective only; default: 0, off)")
+    p.add_argument("--rerank-trials", type=int, default=3, help="trials per candidate with --rerank (default: 3)")
+    p.add_argument("--rerank-engine", default="mujoco",
+                   help="the engine of --rerank's trials: mujoco or pybullet (default: mujoco)")
     p.add_argument("--limit", type=int, default=None, help="design only the first N pairs")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     add_backend_args(p)
@@ -65,12 +71,13 @@ def cmd_design(args: argparse.Namespace) -> int:
 
     hand = check_hand(args.hand)
     check_positives(args, "--orientations", "--population", "--budget", "--rollout-trials", "--workers", "--limit",
-                    "--stall-generations")
+                    "--stall-generations", "--rerank-trials")
     settings = DesignSettings(hand=hand, optimizer=args.optimizer, objective=args.objective, quality=args.quality,
                               seed=args.seed, orientations=args.orientations, budget=args.budget,
                               population=args.population, rollout_trials=args.rollout_trials,
                               budget_match=args.budget_match, stall_generations=args.stall_generations,
-                              tolerance=args.tolerance)
+                              tolerance=args.tolerance, rerank=args.rerank, rerank_trials=args.rerank_trials,
+                              rerank_engine=args.rerank_engine)
     objects = resolve_objects(args.objects)
     if args.exclude is not None:
         excluded = {o.name for o in resolve_objects(args.exclude)}
@@ -87,6 +94,11 @@ def cmd_design(args: argparse.Namespace) -> int:
               f"median GII {statistics.median(r['gii'] for r in rows):.3f}, "
               f"median generations {statistics.median(r['generations'] for r in rows):g}, "
               f"median {statistics.median(r['seconds'] for r in rows):.2f} s per pair")
+        reranked = [r for r in rows if "rerank_pick" in r]
+        if reranked:
+            print(f"re-ranked by trials on {len(reranked)} pairs: another candidate than the optimizer's best won on "
+                  f"{sum(r['rerank_pick'] > 0 for r in reranked)}, median "
+                  f"{statistics.median(r['rerank_trials_run'] for r in reranked):g} trials per pair")
     return 0
 
 
