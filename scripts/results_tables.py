@@ -106,22 +106,29 @@ def targets_list(bench: dict) -> str:
     def verdict(ok: bool) -> str:
         return "met" if ok else "**not met**"
 
-    ppo = {(r["hand"], r["variant"], r["engine"]): r["env_steps_per_s_per_core"] for r in bench["rl"]["ppo"]}
-    rate = ppo[("ssg", "residual", "mujoco")]
-    ratios = {r["hand"]: r["training_trials_per_s_ratio"] for r in bench["engine_ratios"]}
-    physics = {r["hand"]: r["physics_ratio"] for r in bench["training_trials"] if r["engine"] == "mujoco"}
-    hands = [h for h in ("ssg", "softhand") if h in ratios and h in physics]
+    ppo = {(r["hand"], r["variant"], r["engine"]): r["env_steps_per_s_per_core"]
+           for r in (bench.get("rl") or {}).get("ppo", [])}
+    ratios = {r["hand"]: r["training_trials_per_s_ratio"] for r in bench.get("engine_ratios", [])
+              if "training_trials_per_s_ratio" in r}
+    physics = {r["hand"]: r["physics_ratio"] for r in bench.get("training_trials", []) if r["engine"] == "mujoco"}
     names = {"ssg": "SSG", "softhand": "SoftHand"}
 
     def both(values: dict, digits: int = 2) -> str:
-        return ", ".join(f"{names[h]} {values[h]:.{digits}f}×" for h in hands)
+        return ", ".join(f"{names.get(h, h)} {v:.{digits}f}×" for h, v in values.items())
 
-    return (f"- PPO (residual) trains at {rate:,.0f} env steps/s per core on the SSG with MuJoCo (target ≥ 1,000): "
-            f"{verdict(rate >= 1000)}.\n"
-            f"- MuJoCo runs PyBullet's scripted-trial rate on the training objects times {both(ratios)} "
-            f"(target ≥ 3× on both hands): {verdict(all(ratios[h] >= 3.0 for h in hands))}.\n"
-            f"- A MuJoCo trial on the training objects costs its raw `mj_step` time times {both(physics, 3)}, reset "
-            f"included (target ≤ 1.33×): {verdict(all(physics[h] <= 1.33 for h in hands))}.\n")
+    lines = []  # a bench run without a measure leaves its line out
+    if ("ssg", "residual", "mujoco") in ppo:
+        rate = ppo[("ssg", "residual", "mujoco")]
+        lines.append(f"- PPO (residual) trains at {rate:,.0f} env steps/s per core on the SSG with MuJoCo (target "
+                     f"≥ 1,000): {verdict(rate >= 1000)}.")
+    if ratios:
+        lines.append(f"- MuJoCo runs PyBullet's scripted-trial rate on the training objects times {both(ratios)} "
+                     f"(target ≥ 3× on both hands): {verdict(all(v >= 3.0 for v in ratios.values()))}.")
+    if physics:
+        lines.append(f"- A MuJoCo trial on the training objects costs its raw `mj_step` time times "
+                     f"{both(physics, 3)}, reset included (target ≤ 1.33×): "
+                     f"{verdict(all(v <= 1.33 for v in physics.values()))}.")
+    return "\n".join(lines) + "\n"
 
 
 def profile_table(path: Path) -> str:
