@@ -192,7 +192,7 @@ class World(ABC):
     def add_scene(self, obj, layout) -> None:
         """Add the table, the wall of ``layout`` (a :class:`~scoop_gym.scene.scene.SceneLayout`) and the object
         ``obj`` (an :class:`~scoop_gym.objects.ObjectSpec`) at its resting pose, with the layout's mass and
-        friction."""
+        friction. Once per episode, before :meth:`add_hand` (MuJoCo compiles the two into one model)."""
 
     @abstractmethod
     def add_hand(self, spec, scoop, position, orientation) -> Hand:

@@ -163,6 +163,8 @@ class MujocoWorld(World):
     def add_scene(self, obj, layout) -> None:
         if self._scene is not None:
             raise RuntimeError("this world has a scene already; reset_world() first")
+        if self.hand is not None:  # the hand's readings are bound to the model it was compiled in
+            raise RuntimeError("add the scene before the hand (reset_world() first)")
         # Built and compiled when first used: in a trial the hand follows at once, and one compile builds both
         # (or a kept scene serves, and nothing is built).
         self._scene = (obj, layout)
