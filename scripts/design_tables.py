@@ -141,7 +141,9 @@ def paired_table(runs: Path, hand: str, reps: int = 20000) -> str:
 def bench_table(path: Path) -> str:
     """``scoop-gym bench --what design``'s figures against SPEC §6's targets, one column per hand."""
     design = json.loads(path.read_text(encoding="utf-8"))["design"]
-    by = {key: {r["hand"]: r for r in design[key]} for key in ("evaluator", "ga", "pool")}
+    by = {key: {r["hand"]: r for r in design[key]} for key in ("evaluator", "ga")}
+    by["pool"] = {r["hand"]: r for r in design["pool"] if r.get("method", "ga") == "ga"}
+    others = {r["hand"]: r for r in design["pool"] if r.get("method", "ga") != "ga"}  # a hand's default, not the GA
     hands = list(by["ga"])
 
     def row(label: str, cell, target: str) -> str:
@@ -162,6 +164,16 @@ def bench_table(path: Path) -> str:
                  lambda h: f"{by['pool'][h]['speedup']:.2f}×", "≥ 1.8×"),
              row("300 pairs on 2 workers, projected from the pool",
                  lambda h: f"{by['pool'][h]['projected_300_pairs_minutes']:.1f} min", "≤ 10 min")]
+    for method in dict.fromkeys(r["method"] for r in others.values()):
+        def cell(h, key, fmt, method=method):
+            r = others.get(h)
+            return fmt.format(r[key]) if r is not None and r["method"] == method else "—"
+
+        n = next(r["pairs"] for r in others.values() if r["method"] == method)
+        lines += [row(f"{method} (the default) per pair, median over {n} pairs on 2 workers",
+                      lambda h: cell(h, "seconds_per_pair_median", "{:.2f} s"), "—"),
+                  row(f"300 pairs on 2 workers with {method}, projected from the pool",
+                      lambda h: cell(h, "projected_300_pairs_minutes", "**{:.1f} min**"), "≤ 10 min")]
     return "\n".join(lines) + "\n"
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import time
 
+import pytest
+
 from scoop_gym import bench
 from scoop_gym.sim.settings import SolverSettings
 
@@ -93,6 +95,28 @@ def test_design_ga_bench_optimizes_the_quality_asked_and_reports_it(monkeypatch)
     text = design_bench.format_report({"quality": "force_margin", "evaluator": [], "ga": [row], "pool": []})
     assert "(e) GA per object-wall pair (force_margin)" in text
     assert "(gii)" in design_bench.format_report({"evaluator": [], "ga": [row], "pool": []})  # an old result file
+
+
+def test_design_pool_bench_runs_the_method_asked_and_the_hands_default(monkeypatch):
+    import scoop_gym.agents.design.bench as design_bench
+    from scoop_gym.agents.design.methods import METHODS, default_method
+
+    seen = []
+
+    def run_design(settings, objects, out, workers, limit):
+        seen.append((settings.optimizer, settings.objective, workers, limit))
+        return [{"seconds": 1.5}] * limit
+
+    monkeypatch.setattr(design_bench, "run_design", run_design)
+    row = design_bench.bench_design_pool("ssg", 3, workers=2, method="rollout-search")
+    assert seen == [("random", "rollout", 1, 3), ("random", "rollout", 2, 3)]
+    assert row["method"] == "rollout-search" and row["seconds_per_pair_median"] == 1.5
+    assert row["projected_300_pairs_minutes"] == pytest.approx(100 * row["pool_seconds"] / 60)
+    seen.clear()
+    assert design_bench.bench_design_pool("softhand", 1)["method"] == default_method("softhand")
+    assert seen[0][:2] == (METHODS[default_method("softhand")]["optimizer"],
+                           METHODS[default_method("softhand")]["objective"])
+    assert "pairs, rollout-search: 1 worker" in design_bench.format_report({"evaluator": [], "ga": [], "pool": [row]})
 
 
 def test_timed_physics_times_the_raw_steps_of_worlds_built_inside_it():

@@ -50,11 +50,25 @@ def test_help_of_every_command(command, capsys):
             assert flag in out, flag
 
 
+# Flags whose default became the design method's (``--method``): they parse to None, and the method ``ga`` (the
+# source's, the one default before methods existed) gives the recorded defaults.
+METHOD_DEFAULTS = {"design": ("optimizer", "objective", "budget", "population", "rollout_trials",
+                              "stall_generations", "tolerance")}
+
+
 @pytest.mark.parametrize("command", COMMANDS)
 def test_every_flag_of_before_parses_to_the_same_values(command):
+    from scoop_gym.agents.design.methods import method_settings
+
     recorded = RECORDED[command]
     assert _parsed(recorded["every_flag"], recorded["parses_to"]) == recorded["parses_to"]
-    assert _parsed(recorded["required_only"], recorded["defaults"]) == recorded["defaults"]
+    defaults = dict(recorded["defaults"])
+    by_method = {k: defaults.pop(k) for k in METHOD_DEFAULTS.get(command, ())}
+    assert _parsed(recorded["required_only"], defaults) == defaults
+    if by_method:
+        assert _parsed(recorded["required_only"], by_method) == dict.fromkeys(by_method)
+        ga = method_settings("ssg", "ga")
+        assert {k: getattr(ga, k) for k in by_method} == by_method
 
 
 # -- commands not run elsewhere ------------------------------------------------------------------------------

@@ -61,6 +61,40 @@ def test_resume_refuses_other_settings(tmp_path):
         run_design(DesignSettings(hand="ssg", population=10, orientations=1), objects, tmp_path, workers=1)
 
 
+def test_a_rollout_run_pins_its_engine_and_seeds_each_pair_apart(tmp_path):
+    from scoop_gym.agents.design.objectives import RolloutObjective
+    from scoop_gym.agents.design.rerank import trial_seed
+    from scoop_gym.agents.design.runner import design_pair
+
+    objects = resolve_objects("tea_box")
+    rollout = DesignSettings(hand="ssg", optimizer="random", objective="rollout", budget=2, population=2,
+                             rollout_trials=1, orientations=2, rollout_engine="mujoco")
+    rows = run_design(rollout, objects, tmp_path / "rollout", workers=1)
+    stored = json.loads((tmp_path / "rollout" / "run.json").read_text())
+    assert stored["rollout_engine"] == "mujoco" and stored["rollout_seed_scheme"] == 2
+    with pytest.raises(ValueError, match="rollout_engine"):
+        run_design(DesignSettings(**{**rollout.__dict__, "rollout_engine": "pybullet"}), objects,
+                   tmp_path / "rollout", workers=1)
+    # A rollout run folder from before the engine was stored ran PyBullet with the run's seed for every pair: a
+    # resume on MuJoCo is refused rather than mixing engines and seed schemes.
+    del stored["rollout_engine"], stored["rollout_seed_scheme"]
+    (tmp_path / "rollout" / "run.json").write_text(json.dumps(stored))
+    with pytest.raises(ValueError, match="other settings"):
+        run_design(rollout, objects, tmp_path / "rollout", workers=1)
+    # The objective's trials are each pair's own: pair 1's design is the one its seeded rates pick.
+    pair = make_pairs(objects, 2)[1]
+    objective = RolloutObjective("ssg", pair.obj, pair.wall_angle, 1, seed=trial_seed(0, 1), engine="mujoco")
+    x = np.array([rows[1][k] for k in ("dx", "dy", "length", "width", "gamma_s", "gamma_h")])
+    assert rows[1]["objective"] == objective.success_rate(x)
+    assert design_pair(rollout, pair)["objective"] == rows[1]["objective"]
+    # A quasi-static run does not depend on the rollout engine: it is not pinned, and a resume with another passes.
+    gii = DesignSettings(hand="ssg", population=8, orientations=1)
+    run_design(gii, objects, tmp_path / "gii", workers=1)
+    assert "rollout_engine" not in json.loads((tmp_path / "gii" / "run.json").read_text())
+    run_design(DesignSettings(hand="ssg", population=8, orientations=1, rollout_engine="pybullet"), objects,
+               tmp_path / "gii", workers=1)
+
+
 def test_killed_design_run_resumes_with_every_pair_exactly_once(tmp_path):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "scoop_gym.cli", "design", "--hand", "ssg", "--objects", OBJECTS,
@@ -104,7 +138,8 @@ def test_random_search_can_match_the_ga_budget_per_pair(tmp_path):
 
 
 def test_bad_settings_are_refused():
-    for bad in ({"optimizer": "anneal"}, {"objective": "vibes"}, {"population": 0}, {"tolerance": -1.0}):
+    for bad in ({"optimizer": "anneal"}, {"objective": "vibes"}, {"population": 0}, {"tolerance": -1.0},
+                {"rollout_engine": "bullet3"}):
         with pytest.raises(ValueError):
             DesignSettings(hand="ssg", **bad).check()
 

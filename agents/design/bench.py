@@ -1,4 +1,5 @@
-"""Design benchmarks (SPEC §6): quasi-static evaluation cost, GA time per pair, pool scaling.
+"""Design benchmarks (SPEC §6): quasi-static evaluation cost, GA time per pair, pool scaling (the GA's, and the
+default design method's where it is another).
 
 Figures are medians over object–wall pairs of the ``design`` set, taken evenly over its 300
 pairs; ``scoop-gym bench --what design`` prints them with the machine. Every figure is for one
@@ -19,6 +20,7 @@ from scoop_gym.grasp.quality import DEFAULT_QUALITY
 from scoop_gym.grasp.topgrasp import TopGraspEvaluator
 from scoop_gym.objects import resolve_objects
 
+from .methods import default_method, method_settings
 from .runner import DesignSettings, design_pair, make_pairs, run_design
 
 
@@ -58,19 +60,23 @@ def bench_ga(hand: str, n_pairs: int, quality: str = DEFAULT_QUALITY) -> dict:
             "ms_per_evaluation_median": statistics.median(r["seconds"] / r["evaluations"] * 1e3 for r in rows)}
 
 
-def bench_design_pool(hand: str, n_pairs: int, workers: int = 2, quality: str = DEFAULT_QUALITY) -> dict:
-    """The same design run (first ``n_pairs`` pairs) on ``workers`` processes vs one, pool start-up included."""
-    settings = DesignSettings(hand=hand, quality=quality)
+def bench_design_pool(hand: str, n_pairs: int, workers: int = 2, quality: str = DEFAULT_QUALITY,
+                      method: str | None = None) -> dict:
+    """The same design run (first ``n_pairs`` pairs) on ``workers`` processes vs one, pool start-up included, with
+    ``method`` (default: ``scoop-gym design``'s for the hand, :mod:`.methods`)."""
+    method = default_method(hand) if method is None else method
+    settings = method_settings(hand, method, quality=quality)
     objects = resolve_objects("design")
-    times = {}
+    times, rows = {}, []
     for w in (1, workers):
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
-            run_design(settings, objects, tmp, workers=w, limit=n_pairs)
+            rows = run_design(settings, objects, tmp, workers=w, limit=n_pairs)
             times[w] = time.perf_counter() - start
     speedup = times[1] / times[workers]
-    return {"hand": hand, "quality": quality, "pairs": n_pairs, "workers": workers, "serial_seconds": times[1],
-            "pool_seconds": times[workers], "speedup": speedup,
+    return {"hand": hand, "quality": quality, "method": method, "pairs": n_pairs, "workers": workers,
+            "serial_seconds": times[1], "pool_seconds": times[workers], "speedup": speedup,
+            "seconds_per_pair_median": statistics.median(r["seconds"] for r in rows),
             "projected_300_pairs_minutes": 300 / n_pairs * times[workers] / 60}
 
 
@@ -82,8 +88,9 @@ def run(quick: bool = False, cores: int = 2, quality: str = DEFAULT_QUALITY) -> 
     for hand in ("ssg", "softhand"):
         result["evaluator"].append(bench_evaluator(hand, n_eval, 100, quality))
         result["ga"].append(bench_ga(hand, n_ga, quality))
-        if cores >= 2:
-            result["pool"].append(bench_design_pool(hand, n_pool, quality=quality))
+        if cores >= 2:  # the GA, and the hand's default method where that is another
+            for method in dict.fromkeys(("ga", default_method(hand))):
+                result["pool"].append(bench_design_pool(hand, n_pool, quality=quality, method=method))
     print(format_report(result))
     return result
 
@@ -100,7 +107,7 @@ def format_report(result: dict) -> str:
                      f"{r['seconds_per_pair_max']:.2f}), {r['generations_mean']:.1f} generations on average, "
                      f"{r['evaluations_median']:.0f} evaluations, {r['ms_per_evaluation_median']:.2f} ms each")
     for r in result["pool"]:
-        lines.append(f"(f) {r['pairs']} {r['hand']} pairs: 1 worker {r['serial_seconds']:.1f} s, {r['workers']} "
-                     f"workers {r['pool_seconds']:.1f} s -> speed-up {r['speedup']:.2f}x; 300 pairs ≈ "
-                     f"{r['projected_300_pairs_minutes']:.1f} min")
+        lines.append(f"(f) {r['pairs']} {r['hand']} pairs, {r.get('method', 'ga')}: 1 worker "
+                     f"{r['serial_seconds']:.1f} s, {r['workers']} workers {r['pool_seconds']:.1f} s -> "
+                     f"speed-up {r['speedup']:.2f}x; 300 pairs ≈ {r['projected_300_pairs_minutes']:.1f} min")
     return "\n".join(lines)

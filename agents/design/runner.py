@@ -37,6 +37,11 @@ from scoop_gym.sim import check_engine
 OPTIMIZERS = ("ga", "random", "cmaes")
 RERANK_OFF = {"rerank": 0, "rerank_trials": 3, "rerank_engine": "mujoco"}
 """The re-ranking settings of a run folder written before they existed (none)."""
+ROLLOUT_SEED_SCHEME = 2
+"""How the rollout objective seeds its trials: scheme 1 gave every pair the run's seed, scheme 2 each pair its own
+(:func:`~scoop_gym.agents.design.rerank.trial_seed`, as the re-ranking and the leaderboard do)."""
+ROLLOUT_LEGACY = {"rollout_engine": "pybullet", "rollout_seed_scheme": 1}
+"""The rollout settings of a rollout-objective run folder written before they were stored."""
 DESIGNS_FILE = "designs.jsonl"
 SETTINGS_FILE = "run.json"
 
@@ -99,6 +104,7 @@ class DesignSettings:
     stall_generations: int = 3
     tolerance: float = 1e-3
     rollout_trials: int = 3
+    rollout_engine: str = "mujoco"  # the engine of the rollout objective's trials
     gap: float = NOMINAL_GAP
     # Re-rank the optimizer's best distinct feasible candidates by scripted trials (agents/design/rerank.py):
     # how many (0: no re-ranking), trials each, and the engine that runs them.
@@ -125,6 +131,7 @@ class DesignSettings:
         if self.rerank and self.objective != "gii":
             raise ValueError("rerank re-ranks the quasi-static objective's candidates: use it with objective 'gii'")
         check_engine(self.rerank_engine)
+        check_engine(self.rollout_engine)
 
 
 def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None = None,
@@ -143,9 +150,9 @@ def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None =
     if settings.objective == "gii":
         objective: Callable = QuasiStaticObjective(settings.hand, pair.obj, pair.wall_angle, settings.gap,
                                                    settings.quality)
-    else:
+    else:  # each pair's own trial seeds, the same for all its candidates (common random numbers)
         objective = RolloutObjective(settings.hand, pair.obj, pair.wall_angle, settings.rollout_trials,
-                                     seed=settings.seed)
+                                     seed=trial_seed(settings.seed, pair.index), engine=settings.rollout_engine)
     recorder = CandidateRecorder(objective) if settings.rerank else None
     scored = objective if recorder is None else recorder
     if settings.optimizer == "ga":
@@ -184,6 +191,17 @@ def design_pair(settings: DesignSettings, pair: DesignPair, budget: int | None =
     }
 
 
+def _pinned(settings: DesignSettings) -> dict:
+    """The settings ``run.json`` pins: all of them with the provenance stamp, less the rollout objective's engine
+    where the run does not use that objective (a quasi-static run's rows do not depend on it)."""
+    pinned = {**asdict(settings), **result_stamp(), "seed_scheme": SEED_SCHEME}
+    if settings.objective == "rollout":
+        pinned["rollout_seed_scheme"] = ROLLOUT_SEED_SCHEME
+    else:
+        del pinned["rollout_engine"]
+    return pinned
+
+
 def _design_task(args: tuple[DesignSettings, DesignPair, int | None]) -> dict:
     return design_pair(*args)
 
@@ -215,8 +233,8 @@ def run_design(settings: DesignSettings, objects: Sequence[ObjectSpec], out: str
         raise ValueError(f"workers must be >= 1, got {workers}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    pin_settings(out / SETTINGS_FILE, {**asdict(settings), **result_stamp(), "seed_scheme": SEED_SCHEME},
-                 "a design run", legacy={**LEGACY_STAMP, "seed_scheme": 1, **RERANK_OFF})
+    pin_settings(out / SETTINGS_FILE, _pinned(settings), "a design run",
+                 legacy={**LEGACY_STAMP, "seed_scheme": 1, **RERANK_OFF, **ROLLOUT_LEGACY})
     pairs = make_pairs(objects, settings.orientations, settings.seed)
     if limit is not None:
         pairs = pairs[:limit]

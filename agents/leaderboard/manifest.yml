@@ -7,7 +7,7 @@
 # exactly the rows it touches. `quick:` blocks replace values for --quick (tiny budgets, for tests and a smoke
 # run); they never change the full benchmark.
 #
-# Budgets below are the proposed full protocol; the measurements are a later session's.
+# The full protocol's results, measured at physics version 5, are docs/leaderboard.md.
 
 version: 1
 

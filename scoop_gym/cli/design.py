@@ -19,40 +19,56 @@ def add_commands(sub) -> None:
 
 
 def _add_design(sub) -> None:
-    p = sub.add_parser("design", help="optimize a scoop per object-wall pair (genetic algorithm on GII)",
+    from scoop_gym.agents.design.methods import DEFAULT_METHODS, METHODS
+
+    defaults = ", ".join(f"{hand} {name}" for hand, name in DEFAULT_METHODS.items())
+    p = sub.add_parser("design", help="optimize a scoop per object-wall pair",
                        description="For every object of OBJECTS and ORIENTATIONS random wall directions, "
-                                   "optimize the design x = [dx, dy, l, w, gamma_s, gamma_h] and append one "
+                                   "optimize the design x = [dx, dy, l, w, gamma_s, gamma_h] with a design "
+                                   "method (--method; the options below override its settings) and append one "
                                    "JSON row per pair to OUT/designs.jsonl. Re-running the same command "
                                    "resumes; OUT/run.json keeps the settings.")
     p.add_argument("--hand", required=True, help="ssg or softhand")
+    p.add_argument("--method", default=None,
+                   help=f"{', '.join(METHODS)}: ga (the genetic algorithm on the quasi-static objective), "
+                        "rollout-search (random search, 24 designs x 2 scripted MuJoCo trials per pair), "
+                        "ga-rerank (the GA's 5 best candidates re-ranked by 3 trials each) "
+                        f"(default: the leaderboard's verdict per hand, {defaults})")
     p.add_argument("--objects", default="design",
                    help="built-in set name, object names as a comma list, or a YAML path (default: design)")
     p.add_argument("--exclude", default=None, metavar="OBJECTS",
                    help="leave these objects out (a set name, comma list or YAML): held out for evaluation")
     p.add_argument("--orientations", type=int, default=6, help="wall directions per object (default: 6)")
     p.add_argument("--seed", type=int, default=0, help="seed of the wall directions and optimizers (default: 0)")
-    p.add_argument("--optimizer", default="ga", help="ga, random or cmaes (default: ga)")
-    p.add_argument("--objective", default="gii",
+    p.add_argument("--optimizer", default=None, help="ga, random or cmaes (default: the method's)")
+    p.add_argument("--objective", default=None,
                    help="gii (quasi-static: quality + 1/(1 + misalignment)) or rollout (success rate of "
-                        "dynamic trials; slow) (default: gii)")
+                        "scripted dynamic trials) (default: the method's)")
     p.add_argument("--quality", default=DEFAULT_QUALITY,
                    help="quasi-static index: gii, min_singular_value, ferrari_canny or force_margin (push-only "
                         "forces against the weight and lift within the hand's drive limits) "
                         f"(default: {DEFAULT_QUALITY})")
-    p.add_argument("--population", type=int, default=100, help="GA population / random-search batch (default: 100)")
-    p.add_argument("--budget", type=int, default=1600,
-                   help="objective evaluations for random search and CMA-ES (default: 1600)")
+    p.add_argument("--population", type=int, default=None,
+                   help="GA population / random-search batch (default: the method's; 100 for the GA)")
+    p.add_argument("--budget", type=int, default=None,
+                   help="objective evaluations for random search and CMA-ES (default: the method's; 1600 "
+                        "outside rollout-search)")
     p.add_argument("--budget-match", default=None, metavar="GA_RUN",
                    help="random/cmaes: give each pair the evaluations the GA run in GA_RUN spent on it")
-    p.add_argument("--stall-generations", type=int, default=3,
+    p.add_argument("--stall-generations", type=int, default=None,
                    help="GA: stop when the best gained < --tolerance over this many generations (default: 3)")
-    p.add_argument("--tolerance", type=float, default=1e-3, help="GA stall tolerance (default: 0.001)")
-    p.add_argument("--rollout-trials", type=int, default=3, help="trials per design with --objective rollout")
-    p.add_argument("--rerank", type=int, default=0, metavar="K",
+    p.add_argument("--tolerance", type=float, default=None, help="GA stall tolerance (default: 0.001)")
+    p.add_argument("--rollout-trials", type=int, default=None,
+                   help="trials per design with --objective rollout (default: the method's; 3 outside "
+                        "rollout-search)")
+    p.add_argument("--rollout-engine", default=None,
+                   help="the engine of --objective rollout's trials: mujoco or pybullet (default: mujoco)")
+    p.add_argument("--rerank", type=int, default=None, metavar="K",
                    help="re-rank the optimizer's K best distinct feasible candidates by scripted trials and keep "
-                        "the one that grasps most often (quasi-static objective only; default: 0, off)")
-    p.add_argument("--rerank-trials", type=int, default=3, help="trials per candidate with --rerank (default: 3)")
-    p.add_argument("--rerank-engine", default="mujoco",
+                        "the one that grasps most often (quasi-static objective only; default: the method's)")
+    p.add_argument("--rerank-trials", type=int, default=None,
+                   help="trials per candidate with --rerank (default: the method's, 3)")
+    p.add_argument("--rerank-engine", default=None,
                    help="the engine of --rerank's trials: mujoco or pybullet (default: mujoco)")
     p.add_argument("--limit", type=int, default=None, help="design only the first N pairs")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
@@ -64,26 +80,30 @@ def _add_design(sub) -> None:
 def cmd_design(args: argparse.Namespace) -> int:
     import statistics
 
-    from scoop_gym.agents.design.runner import DesignSettings, run_design
+    from scoop_gym.agents.design.methods import check_method, default_method, method_settings
+    from scoop_gym.agents.design.runner import run_design
     from scoop_gym.design import check_hand
     from scoop_gym.objects import resolve_objects
     from scoop_gym.trials import default_workers
 
     hand = check_hand(args.hand)
+    method = default_method(hand) if args.method is None else check_method(args.method)
     check_positives(args, "--orientations", "--population", "--budget", "--rollout-trials", "--workers", "--limit",
                     "--stall-generations", "--rerank-trials")
-    settings = DesignSettings(hand=hand, optimizer=args.optimizer, objective=args.objective, quality=args.quality,
-                              seed=args.seed, orientations=args.orientations, budget=args.budget,
-                              population=args.population, rollout_trials=args.rollout_trials,
-                              budget_match=args.budget_match, stall_generations=args.stall_generations,
-                              tolerance=args.tolerance, rerank=args.rerank, rerank_trials=args.rerank_trials,
-                              rerank_engine=args.rerank_engine)
+    settings = method_settings(hand, method, optimizer=args.optimizer, objective=args.objective,
+                               quality=args.quality, seed=args.seed, orientations=args.orientations,
+                               budget=args.budget, population=args.population, rollout_trials=args.rollout_trials,
+                               rollout_engine=args.rollout_engine, budget_match=args.budget_match,
+                               stall_generations=args.stall_generations, tolerance=args.tolerance,
+                               rerank=args.rerank, rerank_trials=args.rerank_trials,
+                               rerank_engine=args.rerank_engine)
     objects = resolve_objects(args.objects)
     if args.exclude is not None:
         excluded = {o.name for o in resolve_objects(args.exclude)}
         objects = [o for o in objects if o.name not in excluded]
         if not objects:
             raise ValueError(f"--exclude {args.exclude!r} leaves no object of {args.objects!r}")
+    print(f"design method {method} on {hand}: {settings.optimizer} on the {settings.objective} objective")
     with exclusive_run(args.out):  # one writer per run folder: two would append every pair twice
         rows = run_design(settings, objects, args.out, workers=args.workers or default_workers(), progress=True,
                           limit=args.limit, backend=args.backend, address=args.address)
