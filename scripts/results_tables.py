@@ -151,6 +151,17 @@ def physics_cost_table(path: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+def vecbench_table(path: Path) -> str:
+    """``python -m scoop_gym.agents.rl.vecbench``'s env steps per second per setting, with the load it ran under."""
+    from scoop_gym.agents.rl.vecbench import table
+
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    load = doc.get("load_average")
+    where = f"ScoopGrasp-v0 on {doc.get('engine', 'pybullet')}; load average {load[0]:.1f} at the end of the run" \
+        if load else f"ScoopGrasp-v0 on {doc.get('engine', 'pybullet')}"
+    return table(doc["results"]) + f"\n\nEnv steps per second summed over the envs, median of the repeats ({where}).\n"
+
+
 def build(runs: Path) -> TableFile:
     out = TableFile()
     add = out.add
@@ -173,6 +184,8 @@ def build(runs: Path) -> TableFile:
     add("bench-targets", command, lambda: targets_list(bench()))
     add("trial-profile", f"python scripts/trial_profile.py --out {runs}/trial-profile.json",
         lambda: profile_table(runs / "trial-profile.json"))
+    add("vecbench", f"python -m scoop_gym.agents.rl.vecbench --engine mujoco --repeats 3 --out {runs}/vecbench.json",
+        lambda: vecbench_table(runs / "vecbench.json"))
     return out
 
 

@@ -4,7 +4,10 @@ Each setting builds the env of the ``ppo`` section of the env's hyperparameter f
 steps it with random actions for ``steps`` vector steps after a warm-up, and repeats; all settings of one env run
 in the same process, one after the other, interleaved by repeat so that a change in machine load hits all of them.
 
-    python -m scoop_gym.agents.rl.vecbench --out runs/rl/vecbench.json
+    python -m scoop_gym.agents.rl.vecbench --engine mujoco --out runs/rl/vecbench.json
+
+``--engine`` is the physics engine of ``ScoopGrasp-v0`` (the leaderboard trains on MuJoCo); the tabulated
+``ScoopSelect-v0`` and the quasi-static ``ScoopDesign-v0`` step no physics and take the env's default.
 """
 
 from __future__ import annotations
@@ -64,6 +67,11 @@ def bench_env(env_id: str, hand: str = "ssg", repeats: int = 3, steps: int | Non
             "fastest": {"vec_env": best["vec_env"], "n_envs": best["n_envs"]}}
 
 
+def _engine_kwargs(env_id: str, engine: str) -> dict[str, Any] | None:
+    """The env kwargs that put ``env_id`` on ``engine``: only ``ScoopGrasp-v0`` steps physics."""
+    return {"engine": engine} if env_id == "ScoopGrasp-v0" else None
+
+
 def table(results: list[dict]) -> str:
     lines = ["| env | DummyVecEnv ×1 | DummyVecEnv ×2 | SubprocVecEnv ×1 | SubprocVecEnv ×2 | fastest |",
              "|---|---|---|---|---|---|"]
@@ -79,17 +87,19 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--envs", default="ScoopGrasp-v0,ScoopSelect-v0,ScoopDesign-v0")
     p.add_argument("--hand", default="ssg")
+    p.add_argument("--engine", default="mujoco", help="ScoopGrasp-v0's physics engine (default: mujoco)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--out", default=None, help="JSON file for the figures")
     args = p.parse_args(argv)
-    results = [bench_env(e.strip(), args.hand, args.repeats) for e in args.envs.split(",") if e.strip()]
+    results = [bench_env(e, args.hand, args.repeats, env_kwargs=_engine_kwargs(e, args.engine))
+               for e in (e.strip() for e in args.envs.split(",")) if e]
     try:
         import os
 
         load = os.getloadavg()
     except OSError:  # pragma: no cover
         load = None
-    doc = {"machine": machine(), "load_average": load, "results": results}
+    doc = {"machine": machine(), "load_average": load, "engine": args.engine, "results": results}
     print(f"{doc['machine']}; load average {load}")
     print(table(results))
     if args.out:
