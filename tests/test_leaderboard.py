@@ -332,6 +332,42 @@ def test_status_counts_the_finished_units_and_estimates_the_rest(quick_run, tmp_
     assert f"{len(lines) // 3} of " in capsys.readouterr().out
 
 
+def test_a_partial_board_holds_the_finished_rows_and_lists_the_rest(quick_run, tmp_path, capsys):
+    from scoop_gym.agents.leaderboard.partial import partial_results
+
+    from scoop_gym.cli import main
+
+    full = json.loads((quick_run / "results.json").read_text())
+    # Half the records: the rows whose every seed is among them are on the board, with the full run's figures.
+    lines = (quick_run / "runs.jsonl").read_text().splitlines()
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "runs.jsonl").write_text("\n".join(lines[:len(lines) // 2]) + "\n")
+    part = partial_results(run, quick=True, hands="ssg", engines="mujoco,pybullet")
+    have = {r["key"] for r in _records(run)}
+    by_full = {(r["track"], r["policy"], r["hand"], r["engine"]): r for r in full["rows"]}
+    assert part["rows"] and len(part["rows"]) < len(full["rows"])
+    for row in part["rows"]:
+        assert set(row["units"]) <= have
+        twin = by_full[(row["track"], row["policy"], row["hand"], row["engine"])]
+        assert row["scores"] == twin["scores"] and row["seeds"] == twin["seeds"]
+    info = part["partial"]
+    assert info["units_done"] == len(lines) // 2 - sum(json.loads(x)["kind"] == "transfer"
+                                                          for x in lines[:len(lines) // 2])
+    on_board = {(r["track"], r["policy"], r["hand"], r["engine"]) for r in part["rows"]}
+    assert on_board.isdisjoint({(m["track"], m["policy"], m["hand"], m["engine"]) for m in info["still_to_run"]})
+    assert all(m["done"] < m["planned"] for m in info["still_to_run"]) and info["still_to_run"]
+    # The command writes the board elsewhere, marked partial; never into the run's own folder.
+    dest = tmp_path / "partial"
+    assert main(["leaderboard", *ARGS, "--out", str(run), "--partial", str(dest)]) == 0
+    page = (dest / "leaderboard.md").read_text()
+    assert "**A partial board**" in page and "## Still to run" in page
+    assert json.loads((dest / "results.json").read_text())["partial"]["units_planned"] == info["units_planned"]
+    assert "rows still to run" in capsys.readouterr().out
+    assert main(["leaderboard", *ARGS, "--out", str(run), "--partial", str(run)]) == 2
+    assert main(["leaderboard", *ARGS, "--out", str(tmp_path / "empty"), "--partial", str(dest)]) == 2
+
+
 def test_pauses_from_outside_leave_the_units_wall_times(tmp_path):
     from scoop_gym.agents.leaderboard.pauses import active_seconds, read_pauses, without_pauses
 

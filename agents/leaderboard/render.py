@@ -46,9 +46,16 @@ def _header(results: dict, title: bool) -> list[str]:
              f"{round(100 * p['confidence'])} % stratified-bootstrap intervals over seeds ({p['bootstrap_reps']} "
              f"resamples); P(> ref): probability of improvement over the track's reference row "
              f"({p['poi_reps']} resamples), after Agarwal et al. 2021 (rliable).", "",
-             f"Made from `results.json` ({results['created']}, manifest {results['manifest_sha256']}). The whole "
-             f"run: {cost['units']} units, {_seconds(cost['worker_seconds'])} of worker time (each unit's own wall "
+             f"Made from `results.json` ({results['created']}, manifest {results['manifest_sha256']}). "
+             f"{'The rows so far' if results.get('partial') else 'The whole run'}: "
+             f"{cost['units']} units, {_seconds(cost['worker_seconds'])} of worker time (each unit's own wall "
              f"time, summed{_paused(cost)}), {_seconds(cost['worker_seconds'] / 2)} on 2 workers kept busy.", ""]
+    partial = results.get("partial")
+    if partial:
+        lines[-1:-1] = ["", f"**A partial board**: {partial['units_done']} of the plan's {partial['units_planned']} "
+                            "units are done (the transfer engines' units come on top); the rows below are those "
+                            "whose every seed is done. The rows still to run are listed at the end; the run "
+                            "resumes with the command that started it."]
     return lines
 
 
@@ -148,6 +155,11 @@ def render(results: dict, image_prefix: str = "", title: bool = True) -> str:
             if (track, hand) in curves:
                 lines += [f"![{track} {hand}: training success over env steps, IQM and 25–75 % band over seeds]"
                           f"({image_prefix}{curves[(track, hand)]})", ""]
+    if results.get("partial"):
+        lines += ["## Still to run", "", "| track | policy | hand | engine | units done |", "|---|---|---|---|---|"]
+        lines += [f"| {m['track']} | {m['policy']} | {m['hand']} | {m['engine']} | {m['done']} of {m['planned']} |"
+                  for m in results["partial"]["still_to_run"]]
+        lines.append("")
     if results["skipped"]:
         lines += ["## Not run", ""]
         lines += [f"- {s['track']}, {s['policy']} ({s['hand']}): {s['reason']}" for s in results["skipped"]]

@@ -32,6 +32,10 @@ def add_commands(sub) -> None:
     p.add_argument("--status", action="store_true",
                    help="run nothing: show what OUT holds of the plan (with the same --quick, --track, --hand, "
                         "--engine, --manifest), the worker time spent and an estimate of what is left")
+    p.add_argument("--partial", default=None, metavar="DEST",
+                   help="run nothing: write DEST/results.json, DEST/curves/ and DEST/leaderboard.md from the rows "
+                        "OUT has finished so far (every seed done), marked as a partial board with the rows still "
+                        "to run (OUT may be being written by a run)")
     p.set_defaults(func=cmd_leaderboard)
 
 
@@ -45,6 +49,21 @@ def cmd_leaderboard(args: argparse.Namespace) -> int:
         rows = run_status(args.out, quick=args.quick, tracks=args.track, hands=args.hand, engines=args.engine,
                           manifest=args.manifest)
         print(format_status(rows, workers=max(args.workers, 2)))
+        return 0
+    if args.partial is not None:
+        from scoop_gym.agents.leaderboard.partial import partial_results
+        from scoop_gym.agents.leaderboard.run import write_outputs
+
+        if Path(args.partial).resolve() == Path(args.out).resolve():
+            raise ValueError("--partial DEST must be another folder than --out: the run writes its own results there")
+        results = partial_results(args.out, quick=args.quick, tracks=args.track, hands=args.hand,
+                                  engines=args.engine, manifest=args.manifest)
+        dest = Path(args.partial)
+        dest.mkdir(parents=True, exist_ok=True)
+        write_outputs(dest, results)
+        p = results["partial"]
+        print(f"{len(results['rows'])} rows finished ({p['units_done']} of {p['units_planned']} units; "
+              f"{len(p['still_to_run'])} rows still to run) -> {dest / RESULTS_FILE}, {dest / BOARD_FILE}")
         return 0
     results = run_leaderboard(args.out, quick=args.quick, tracks=args.track, hands=args.hand, engines=args.engine,
                               workers=args.workers, manifest=args.manifest)
