@@ -15,19 +15,19 @@ esac
 R=$RUNS/$HAND
 
 # 1. GA on the quasi-static objective, all 300 pairs; clustered (all pairs, and without the held-out objects).
-scoop-gym design --hand "$HAND" --objects design --orientations 6 --seed 0 --out "$R"
+scoop-gym design --hand "$HAND" --method ga --objects design --orientations 6 --seed 0 --out "$R"
 scoop-gym cluster "$R"
 scoop-gym cluster "$R" --exclude "$HELD" --prefix gii- --out "$R/catalog-holdout"
 # 2. Random search and CMA-ES with the GA's evaluations per pair, on the first 120 pairs.
-scoop-gym design --hand "$HAND" --optimizer random --budget-match "$R" --limit 120 --out "$R-random"
-scoop-gym design --hand "$HAND" --optimizer cmaes --budget-match "$R" --limit 120 --out "$R-cmaes"
+scoop-gym design --hand "$HAND" --method ga --optimizer random --budget-match "$R" --limit 120 --out "$R-random"
+scoop-gym design --hand "$HAND" --method ga --optimizer cmaes --budget-match "$R" --limit 120 --out "$R-cmaes"
 python scripts/compare_runs.py "$R" "$R-random" "$R-cmaes"
 # 3. Fidelity: quasi-static score vs dynamic success, 50 pairs x (design + catalog + 2 random) x 5 trials.
 scoop-gym fidelity "$R" --pairs 50 --random 2 --trials 5
 # 4. Rollout-designed catalog: random search on the dynamic success rate (24 designs x 2 trials per pair),
 #    one wall direction per kept object.
-scoop-gym design --hand "$HAND" --objects design --exclude "$HELD" --orientations 1 --objective rollout \
-    --optimizer random --budget 24 --population 24 --rollout-trials 2 --out "$R-rollout"
+scoop-gym design --hand "$HAND" --method rollout-search --objects design --exclude "$HELD" --orientations 1 \
+    --out "$R-rollout"
 scoop-gym cluster "$R-rollout" --prefix roll-
 # 5. Every catalog on the held-out objects (the env's own scenes: object facing the wall, random wall angle).
 scoop-gym evaluate --hand "$HAND" \

@@ -182,8 +182,8 @@ def build(runs: Path) -> TableFile:
     out = TableFile()
     add = out.add
 
-    add("runs", f"scoop-gym design --hand HAND --objects design --orientations 6 --seed 0 [--quality force_margin] "
-        f"--workers 2 --out {runs}/HAND-gii|fm", lambda: runs_table(runs))
+    add("runs", f"scoop-gym design --hand HAND --method ga --objects design --orientations 6 --seed 0 "
+        f"[--quality force_margin] --workers 2 --out {runs}/HAND-gii|fm", lambda: runs_table(runs))
     add("bic", f"scoop-gym cluster {runs}/HAND-gii --prefix gii- [--seed S --out {runs}/clu/HAND-S]",
         lambda: bic_table(runs))
     add("clusters", f"scoop-gym cluster {runs}/HAND-gii --prefix gii-; scoop-gym cluster {runs}/HAND-fm --prefix fm-",

@@ -148,8 +148,8 @@ def test_pipeline_hands_its_settings_to_the_library(tmp_path, monkeypatch, capsy
 
 def test_design_then_fidelity_from_the_command_line(tmp_path, capsys):
     run = tmp_path / "run"
-    assert main(["design", "--hand", "ssg", "--objects", "drink_can", "--orientations", "1", "--population", "8",
-                 "--stall-generations", "1", "--workers", "1", "--out", str(run)]) == 0
+    assert main(["design", "--hand", "ssg", "--method", "ga", "--objects", "drink_can", "--orientations", "1",
+                 "--population", "8", "--stall-generations", "1", "--workers", "1", "--out", str(run)]) == 0
     assert len((run / "designs.jsonl").read_text().splitlines()) == 1
     assert main(["fidelity", str(run), "--pairs", "1", "--random", "0", "--trials", "1", "--objects", "training",
                  "--workers", "1"]) == 0
@@ -160,9 +160,9 @@ def test_design_then_fidelity_from_the_command_line(tmp_path, capsys):
 
 def test_design_with_rerank_from_the_command_line(tmp_path, capsys):
     run = tmp_path / "run"
-    assert main(["design", "--hand", "ssg", "--objects", "drink_can", "--orientations", "1", "--population", "8",
-                 "--stall-generations", "1", "--workers", "1", "--rerank", "2", "--rerank-trials", "1",
-                 "--out", str(run)]) == 0
+    assert main(["design", "--hand", "ssg", "--method", "ga", "--objects", "drink_can", "--orientations", "1",
+                 "--population", "8", "--stall-generations", "1", "--workers", "1", "--rerank", "2",
+                 "--rerank-trials", "1", "--out", str(run)]) == 0
     [row] = [json.loads(line) for line in (run / "designs.jsonl").read_text().splitlines()]
     assert row["rerank_trials_run"] == 2 * 1 and len(row["rerank_rates"]) == 2
     assert json.loads((run / "run.json").read_text())["rerank"] == 2

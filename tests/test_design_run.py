@@ -97,8 +97,9 @@ def test_a_rollout_run_pins_its_engine_and_seeds_each_pair_apart(tmp_path):
 
 def test_killed_design_run_resumes_with_every_pair_exactly_once(tmp_path):
     out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "scoop_gym.cli", "design", "--hand", "ssg", "--objects", OBJECTS,
-           "--orientations", "2", "--population", "20", "--seed", "3", "--workers", "1", "--out", str(out)]
+    cmd = [sys.executable, "-m", "scoop_gym.cli", "design", "--hand", "ssg", "--method", "ga",
+           "--objects", OBJECTS, "--orientations", "2", "--population", "20", "--seed", "3", "--workers", "1",
+           "--out", str(out)]
     log = out / "designs.jsonl"
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:

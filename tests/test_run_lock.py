@@ -161,7 +161,8 @@ def experiment_args(tmp_path):
 COMMANDS = {  # argv (in tmp_path), the run folder or file it locks (folder?), a file its work would write
     "evaluate": ([*EVALUATE, "--trials", "1", "--out", "ev/results.json"], ("ev/results.json", False),
                  "ev/results.trials.jsonl"),
-    "design": (["design", "--hand", "ssg", "--objects", "tea_box", "--orientations", "1", "--out", "run"],
+    "design": (["design", "--hand", "ssg", "--method", "ga", "--objects", "tea_box", "--orientations", "1",
+                "--out", "run"],
                ("run", True), "run/designs.jsonl"),
     "cluster": (["cluster", "run"], ("run/catalog", True), "run/catalog/catalog.json"),
     "fidelity": (["fidelity", "run"], ("run/fidelity", True), "run/fidelity/trials.jsonl"),
