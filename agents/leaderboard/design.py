@@ -75,16 +75,12 @@ def dynamic_success(hand: str, designs: list[dict], pairs, trials: int, eval_see
 
 
 def _optimize(hand: str, optimizer: str, settings: dict, seed: int, pairs, budgets=None) -> list[dict]:
-    from scoop_gym.agents.design.runner import DesignSettings, design_pair
+    """The optimizer on the quasi-static objective (``budgets``: each pair's evaluations, for random search and
+    CMA-ES at the GA's)."""
+    from scoop_gym.agents.design.runner import DesignSettings
 
     s = DesignSettings(hand=hand, optimizer=optimizer, seed=seed, **settings)
-    s.check()
-    out = []
-    for i, pair in enumerate(pairs):
-        row = design_pair(s, pair, None if budgets is None else int(budgets[i]))
-        out.append({"x": [float(row[k]) for k in DESIGN_KEYS], "evaluations": int(row["evaluations"]),
-                    "trials": 0, "seconds": float(row["seconds"]), "feasible": bool(row["feasible"])})
-    return out
+    return _design_each(s, pairs, lambda row: 0, budgets=budgets)
 
 
 def _search_seed(seed: int, pair) -> int:
@@ -93,40 +89,24 @@ def _search_seed(seed: int, pair) -> int:
     return trial_seed(seed, pair.index)
 
 
-def _design_record(x, evaluations: int, seconds: float, feasible: bool, trials: int = 0) -> dict:
-    from scoop_gym.design.space import from_unit_cube
-
-    return {"x": [float(v) for v in from_unit_cube(np.asarray(x, dtype=float))], "evaluations": int(evaluations),
-            "trials": int(trials), "seconds": float(seconds), "feasible": bool(feasible)}
-
-
 def _rollout_search(hand: str, settings: dict, seed: int, pairs, engine: str) -> list[dict]:
-    """Random search on the success rate of ``trials`` scripted trials per candidate (common random numbers)."""
-    from scoop_gym.agents.design import optimizers
-    from scoop_gym.agents.design.objectives import RolloutObjective
+    """Random search on the success rate of ``trials`` scripted trials per candidate on ``engine`` (``scoop-gym
+    design --method rollout-search``: :func:`~scoop_gym.agents.design.runner.design_pair`, each pair's candidates
+    on the same design-time trial seeds)."""
+    from scoop_gym.agents.design.runner import DesignSettings
 
-    from scoop_gym.design.space import SPACE_DIM
-
-    budget, batch, trials = int(settings["budget"]), int(settings.get("population", settings["budget"])), \
-        int(settings["trials"])
-    out = []
-    for pair in pairs:
-        start = time.perf_counter()
-        rng = np.random.default_rng(np.random.SeedSequence([int(seed), pair.index]))
-        objective = RolloutObjective(hand, pair.obj, pair.wall_angle, trials, seed=_search_seed(seed, pair),
-                                     engine=engine)
-        result = optimizers.random_search(objective, SPACE_DIM, rng, budget=budget, batch=batch)
-        out.append(_design_record(result.x, result.evaluations, time.perf_counter() - start, result.feasible,
-                                  result.evaluations * trials))
-    return out
+    s = DesignSettings(hand=hand, optimizer="random", objective="rollout", seed=int(seed),
+                       budget=int(settings["budget"]), population=int(settings.get("population", settings["budget"])),
+                       rollout_trials=int(settings["trials"]), rollout_engine=engine)
+    return _design_each(s, pairs, lambda row: int(row["evaluations"]) * s.rollout_trials)
 
 
 def _ga_rerank(hand: str, settings: dict, seed: int, pairs, engine: str) -> list[dict]:
     """The GA on the quasi-static objective, then its ``candidates`` best distinct feasible points re-ranked by
-    ``trials`` scripted trials each on ``engine`` (``scoop-gym design --rerank``'s method,
+    ``trials`` scripted trials each on ``engine`` (``scoop-gym design --method ga-rerank``:
     :func:`~scoop_gym.agents.design.runner.design_pair`, with the design-time trial seeds); the GA's own winner
     where none is feasible."""
-    from scoop_gym.agents.design.runner import DesignSettings, design_pair
+    from scoop_gym.agents.design.runner import DesignSettings
 
     from scoop_gym.grasp.quality import DEFAULT_QUALITY
 
@@ -134,12 +114,23 @@ def _ga_rerank(hand: str, settings: dict, seed: int, pairs, engine: str) -> list
                        population=int(settings["population"]), stall_generations=int(settings["stall_generations"]),
                        tolerance=float(settings["tolerance"]), rerank=int(settings["candidates"]),
                        rerank_trials=int(settings["trials"]), rerank_engine=engine)
-    s.check()
+    return _design_each(s, pairs, lambda row: int(row.get("rerank_trials_run", 0)),
+                        rerank_seed=lambda pair: _search_seed(int(seed), pair))
+
+
+def _design_each(settings, pairs, trials_of, budgets=None, rerank_seed=None) -> list[dict]:
+    """:func:`~scoop_gym.agents.design.runner.design_pair` on each pair (``budgets[i]``: pair ``i``'s
+    evaluations; ``rerank_seed(pair)``: its re-ranking trials' first seed); one design record per pair (SI), with
+    the trials ``trials_of(row)`` the design ran while designing."""
+    from scoop_gym.agents.design.runner import design_pair
+
+    settings.check()
     out = []
-    for pair in pairs:
-        row = design_pair(s, pair, rerank_seed=_search_seed(seed, pair))
+    for i, pair in enumerate(pairs):
+        row = design_pair(settings, pair, None if budgets is None else int(budgets[i]),
+                          rerank_seed=None if rerank_seed is None else rerank_seed(pair))
         out.append({"x": [float(row[k]) for k in DESIGN_KEYS], "evaluations": int(row["evaluations"]),
-                    "trials": int(row.get("rerank_trials_run", 0)), "seconds": float(row["seconds"]),
+                    "trials": int(trials_of(row)), "seconds": float(row["seconds"]),
                     "feasible": bool(row["feasible"])})
     return out
 
