@@ -230,7 +230,9 @@ def test_quick_run_results_rows(quick_run):
     for c in verdict["candidates"]:
         assert c["cost_ratio"] == pytest.approx(design[c["policy"]]["cost"]["seconds_per_pair"] / ga_cost)
         assert c["qualifies"] == (design[c["policy"]]["p_improvement_ci95"][0] > 0.5 and c["cost_ratio"] <= 5.0)
-    qualifying = [c for c in verdict["candidates"] if c["qualifies"]]
+    # Only a method scoop-gym design runs can become its default; the amortized designer is a trained policy.
+    assert [c["policy"] for c in verdict["candidates"] if not c["design_method"]] == ["ppo-rollout"]
+    qualifying = [c for c in verdict["candidates"] if c["qualifies"] and c["design_method"]]
     assert verdict["default"] == (max(qualifying, key=lambda c: c["iqm"])["policy"] if qualifying else None)
     # The run's cost: every unit's wall time, transfer units included.
     records = _records(quick_run)

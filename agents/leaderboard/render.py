@@ -116,12 +116,15 @@ def _design_verdict(results: dict, hand: str) -> list[str]:
                      f"{_ci(c['p_improvement'], c['p_improvement_ci95'])} at {c['cost_ratio']:.1f}× its seconds per "
                      f"pair{training}")
     if entry["default"]:
-        winner = next(c for c in entry["candidates"] if c["policy"] == entry["default"])
-        verdict = (f"{winner['label']} beats the GA within {limit:g}× its cost: by issue 24's rule it becomes "
-                   f"`scoop-gym design`'s default.")
+        verdict = (f"`{entry['default']}` beats the GA within {limit:g}× its cost: by issue 24's rule it is "
+                   f"`scoop-gym design --hand {hand}`'s default (`--method {entry['default']}`).")
     else:
-        verdict = (f"No method that uses rollouts beats the GA's designs within {limit:g}× its cost per pair: the "
-                   f"GA stays `scoop-gym design`'s default.")
+        verdict = (f"No method of `scoop-gym design` that uses rollouts beats the GA's designs within {limit:g}× its "
+                   f"cost per pair: the GA stays its default on this hand.")
+    amortized = [c for c in entry["candidates"] if c["qualifies"] and not c.get("design_method", True)]
+    if amortized:
+        verdict += (" " + ", ".join(f"`{c['policy']}`" for c in amortized) + " qualifies too but is a trained "
+                    "designer, not a per-pair method: it cannot be the default.")
     ga = _ci(entry["reference_iqm"], entry["reference_iqm_ci95"])
     return [f"**Design with rollouts** (against `{ref}`, IQM {ga}, {entry['reference_seconds_per_pair']:.2f} s per "
             f"pair): {'; '.join(parts)}. {verdict}", ""]

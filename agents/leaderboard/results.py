@@ -139,8 +139,12 @@ def design_verdict(rows: list[dict], engine: str, reference: str = "ga") -> list
     designer trained on the rollout reward: the row's ``uses_rollouts``) against ``reference`` (the GA on the
     quasi-static objective): its IQM, its probability of improvement over the GA with the interval, and its
     seconds per pair over the GA's; it qualifies if it beats the GA (the whole interval above one half) within
-    :data:`DESIGN_COST_LIMIT`. ``default``: the qualifying method with the highest IQM, or None (the GA stays). An
-    amortized designer's seconds per pair leave out its training: ``training_seconds`` (per seed) gives it."""
+    :data:`DESIGN_COST_LIMIT`. ``default``: the qualifying method with the highest IQM among those ``scoop-gym
+    design`` runs (``design_method``: a method of :data:`scoop_gym.agents.design.methods.METHODS`), or None (the GA
+    stays). An amortized designer is shown but cannot be the default: it is a trained policy, not a per-pair
+    method, and its seconds per pair leave out its training (``training_seconds``, per seed)."""
+    from scoop_gym.agents.design.methods import METHODS
+
     out = []
     design = [r for r in rows if r["track"] == "design" and r["engine"] == engine]
     for hand in dict.fromkeys(r["hand"] for r in design):
@@ -160,8 +164,9 @@ def design_verdict(rows: list[dict], engine: str, reference: str = "ga") -> list
                                "p_improvement_ci95": r["p_improvement_ci95"],
                                "seconds_per_pair": r["cost"]["seconds_per_pair"], "cost_ratio": ratio,
                                "training_seconds": r["wall_seconds"] if r["kind"] == "learned" else None,
-                               "beats": beats, "qualifies": beats and ratio <= DESIGN_COST_LIMIT})
-        qualifying = [c for c in candidates if c["qualifies"]]
+                               "beats": beats, "qualifies": beats and ratio <= DESIGN_COST_LIMIT,
+                               "design_method": r["policy"] in METHODS})
+        qualifying = [c for c in candidates if c["qualifies"] and c["design_method"]]
         out.append({"hand": hand, "engine": engine, "reference": reference, "reference_iqm": ga["iqm"],
                     "reference_iqm_ci95": ga["iqm_ci95"], "reference_seconds_per_pair": ga_cost,
                     "cost_limit": DESIGN_COST_LIMIT, "candidates": candidates,
