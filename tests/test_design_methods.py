@@ -55,3 +55,14 @@ def test_design_method_from_the_command_line(tmp_path, capsys):
     assert row["objective_kind"] == "rollout" and row["evaluations"] == 2 and 0.0 <= row["objective"] <= 1.0
     assert "design method rollout-search on ssg" in capsys.readouterr().out
     assert main(["design", "--hand", "ssg", "--method", "anneal", "--out", str(tmp_path / "x")]) == 2
+
+
+def test_each_hands_default_is_the_committed_leaderboards_verdict():
+    # docs/leaderboard/results.json's design rule names each hand's default (None: the GA stays); a hand whose
+    # design rows are not on the board yet keeps the GA.
+    from pathlib import Path
+
+    results = json.loads((Path(__file__).parents[1] / "docs" / "leaderboard" / "results.json").read_text())
+    verdicts = {v["hand"]: v["default"] or "ga" for v in results["design_verdict"]}
+    assert verdicts, "the committed board has no design verdict"
+    assert DEFAULT_METHODS == {hand: verdicts.get(hand, "ga") for hand in DEFAULT_METHODS}

@@ -25,7 +25,7 @@ METHODS: dict[str, dict] = {
                   "tolerance": 1e-3, "rerank": 5, "rerank_trials": 3, "rerank_engine": "mujoco"},
 }
 
-DEFAULT_METHODS: dict[str, str] = {"ssg": "rollout-search", "softhand": "ga"}
+DEFAULT_METHODS: dict[str, str] = {"ssg": "rollout-search", "softhand": "rollout-search"}
 """Each hand's default method: the leaderboard's design verdict at physics version 5 (docs/leaderboard.md)."""
 
 
