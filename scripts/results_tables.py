@@ -184,7 +184,8 @@ def build(runs: Path) -> TableFile:
     add("bench-targets", command, lambda: targets_list(bench()))
     add("trial-profile", f"python scripts/trial_profile.py --out {runs}/trial-profile.json",
         lambda: profile_table(runs / "trial-profile.json"))
-    add("vecbench", f"python -m scoop_gym.agents.rl.vecbench --engine mujoco --repeats 3 --out {runs}/vecbench.json",
+    add("vecbench", "python -m scoop_gym.agents.rl.vecbench --engine mujoco --repeats 3 --dataset "
+        f"runs/leaderboard/data/select-dataset-ssg-mujoco-0ab929789a035774 --out {runs}/vecbench.json",
         lambda: vecbench_table(runs / "vecbench.json"))
     return out
 

@@ -21,9 +21,10 @@ def test_vecbench_measures_each_setting_on_the_engine_asked(tmp_path, monkeypatc
         assert all(row["steps_per_second"] > 0 and len(row["repeats"]) == 1 for row in r["rows"])
     # The grasp env is built on that engine; the design env takes no engine argument from the bench.
     venv = make_vec_env("ScoopGrasp-v0", load_hyperparams("ScoopGrasp-v0", "ppo"), "ssg", seed=0, n_envs=1,
-                        vec_env="dummy", extra_kwargs=vecbench._engine_kwargs("ScoopGrasp-v0", "mujoco"))
+                        vec_env="dummy", extra_kwargs=vecbench._env_kwargs("ScoopGrasp-v0", "mujoco"))
     try:
         assert venv.envs[0].unwrapped.engine == "mujoco"
     finally:
         venv.close()
-    assert vecbench._engine_kwargs("ScoopDesign-v0", "mujoco") is None
+    assert vecbench._env_kwargs("ScoopDesign-v0", "mujoco") is None
+    assert vecbench._env_kwargs("ScoopSelect-v0", "mujoco", "data") == {"dataset": "data"}

@@ -7,7 +7,8 @@ in the same process, one after the other, interleaved by repeat so that a change
     python -m scoop_gym.agents.rl.vecbench --engine mujoco --out runs/rl/vecbench.json
 
 ``--engine`` is the physics engine of ``ScoopGrasp-v0`` (the leaderboard trains on MuJoCo); the tabulated
-``ScoopSelect-v0`` and the quasi-static ``ScoopDesign-v0`` step no physics and take the env's default.
+``ScoopSelect-v0`` (``--dataset``: the collected dataset it replays) and the quasi-static ``ScoopDesign-v0`` step
+no physics.
 """
 
 from __future__ import annotations
@@ -67,9 +68,14 @@ def bench_env(env_id: str, hand: str = "ssg", repeats: int = 3, steps: int | Non
             "fastest": {"vec_env": best["vec_env"], "n_envs": best["n_envs"]}}
 
 
-def _engine_kwargs(env_id: str, engine: str) -> dict[str, Any] | None:
-    """The env kwargs that put ``env_id`` on ``engine``: only ``ScoopGrasp-v0`` steps physics."""
-    return {"engine": engine} if env_id == "ScoopGrasp-v0" else None
+def _env_kwargs(env_id: str, engine: str, dataset: str | None = None) -> dict[str, Any] | None:
+    """The env kwargs of ``env_id`` in the bench: ``ScoopGrasp-v0`` on ``engine`` (the only env that steps physics),
+    ``ScoopSelect-v0`` replaying ``dataset`` (None: its section's)."""
+    if env_id == "ScoopGrasp-v0":
+        return {"engine": engine}
+    if env_id == "ScoopSelect-v0" and dataset is not None:
+        return {"dataset": dataset}
+    return None
 
 
 def table(results: list[dict]) -> str:
@@ -88,10 +94,12 @@ def main(argv=None) -> int:
     p.add_argument("--envs", default="ScoopGrasp-v0,ScoopSelect-v0,ScoopDesign-v0")
     p.add_argument("--hand", default="ssg")
     p.add_argument("--engine", default="mujoco", help="ScoopGrasp-v0's physics engine (default: mujoco)")
+    p.add_argument("--dataset", default=None,
+                   help="the dataset ScoopSelect-v0 replays (default: its section's, runs/ssg/data)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--out", default=None, help="JSON file for the figures")
     args = p.parse_args(argv)
-    results = [bench_env(e, args.hand, args.repeats, env_kwargs=_engine_kwargs(e, args.engine))
+    results = [bench_env(e, args.hand, args.repeats, env_kwargs=_env_kwargs(e, args.engine, args.dataset))
                for e in (e.strip() for e in args.envs.split(",")) if e]
     try:
         import os
@@ -99,7 +107,8 @@ def main(argv=None) -> int:
         load = os.getloadavg()
     except OSError:  # pragma: no cover
         load = None
-    doc = {"machine": machine(), "load_average": load, "engine": args.engine, "results": results}
+    doc = {"machine": machine(), "load_average": load, "engine": args.engine, "dataset": args.dataset,
+           "results": results}
     print(f"{doc['machine']}; load average {load}")
     print(table(results))
     if args.out:

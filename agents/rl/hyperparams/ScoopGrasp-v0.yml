@@ -8,7 +8,7 @@ ppo:
   n_timesteps: 50000
   policy: MlpPolicy
   n_envs: 2
-  vec_env: subproc      # measured fastest with 2 free cores (docs/leaderboard.md; on a loaded machine: dummy)
+  vec_env: subproc      # fastest on PyBullet with 2 free cores; on MuJoCo dummy is (docs/leaderboard.md)
   env_kwargs: {object: training}   # the 10 training objects, a random wall angle per episode
   env_wrapper:
     - scoop_gym.agents.rl.wrappers.ResidualScripted: {scale: 0.3}
