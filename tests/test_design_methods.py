@@ -53,7 +53,8 @@ def test_design_method_from_the_command_line(tmp_path, capsys):
             stored["rollout_engine"]) == ("random", "rollout", 2, 1, "mujoco")
     [row] = [json.loads(line) for line in (run / "designs.jsonl").read_text().splitlines()]
     assert row["objective_kind"] == "rollout" and row["evaluations"] == 2 and 0.0 <= row["objective"] <= 1.0
-    assert "design method rollout-search on ssg" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "design method rollout-search on ssg" in out and "median 2 designs tried" in out
     assert main(["design", "--hand", "ssg", "--method", "anneal", "--out", str(tmp_path / "x")]) == 2
 
 

@@ -108,12 +108,21 @@ def cmd_design(args: argparse.Namespace) -> int:
         rows = run_design(settings, objects, args.out, workers=args.workers or default_workers(), progress=True,
                           limit=args.limit, backend=args.backend, address=args.address)
     feasible = [r for r in rows if r["feasible"]]
-    print(f"{len(rows)} pairs -> {Path(args.out) / 'designs.jsonl'}; {len(feasible)} feasible")
+    if settings.objective == "rollout":  # every design is tried, so every row is "feasible"
+        print(f"{len(rows)} pairs -> {Path(args.out) / 'designs.jsonl'}")
+    else:
+        print(f"{len(rows)} pairs -> {Path(args.out) / 'designs.jsonl'}; {len(feasible)} feasible")
     if rows:
-        print(f"median objective {statistics.median(r['objective'] for r in rows):.3f}, "
-              f"median GII {statistics.median(r['gii'] for r in rows):.3f}, "
-              f"median generations {statistics.median(r['generations'] for r in rows):g}, "
-              f"median {statistics.median(r['seconds'] for r in rows):.2f} s per pair")
+        def median(key: str) -> float:
+            return statistics.median(r[key] for r in rows)
+
+        if settings.objective == "rollout":
+            print(f"median success of the chosen design in its {settings.rollout_trials} design-time trials "
+                  f"{median('objective'):.2f}, median {median('evaluations'):g} designs tried, "
+                  f"median {median('seconds'):.2f} s per pair")
+        else:
+            print(f"median objective {median('objective'):.3f}, median GII {median('gii'):.3f}, "
+                  f"median generations {median('generations'):g}, median {median('seconds'):.2f} s per pair")
         reranked = [r for r in rows if "rerank_pick" in r]
         if reranked:
             print(f"re-ranked by trials on {len(reranked)} pairs: another candidate than the optimizer's best won on "
