@@ -165,15 +165,13 @@ def bench_table(path: Path) -> str:
              row("300 pairs on 2 workers, projected from the pool",
                  lambda h: f"{by['pool'][h]['projected_300_pairs_minutes']:.1f} min", "≤ 10 min")]
     for method in dict.fromkeys(r["method"] for r in others.values()):
-        def cell(h, key, fmt, method=method):
-            r = others.get(h)
-            return fmt.format(r[key]) if r is not None and r["method"] == method else "—"
-
-        n = next(r["pairs"] for r in others.values() if r["method"] == method)
+        mine = {h: r for h, r in others.items() if r["method"] == method}  # "—" for a hand with another default
+        n = next(iter(mine.values()))["pairs"]
         lines += [row(f"{method} (the default) per pair, median over {n} pairs on 2 workers",
-                      lambda h: cell(h, "seconds_per_pair_median", "{:.2f} s"), "—"),
+                      lambda h, mine=mine: f"{mine[h]['seconds_per_pair_median']:.2f} s" if h in mine else "—", "—"),
                   row(f"300 pairs on 2 workers with {method}, projected from the pool",
-                      lambda h: cell(h, "projected_300_pairs_minutes", "**{:.1f} min**"), "≤ 10 min")]
+                      lambda h, mine=mine: f"**{mine[h]['projected_300_pairs_minutes']:.1f} min**"
+                      if h in mine else "—", "≤ 10 min")]
     return "\n".join(lines) + "\n"
 
 

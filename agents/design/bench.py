@@ -21,7 +21,7 @@ from scoop_gym.grasp.topgrasp import TopGraspEvaluator
 from scoop_gym.objects import resolve_objects
 
 from .methods import default_method, method_settings
-from .runner import DesignSettings, design_pair, make_pairs, run_design
+from .runner import design_pair, make_pairs, run_design
 
 
 def _pairs(n: int, seed: int = 0):
@@ -48,8 +48,8 @@ def bench_evaluator(hand: str, n_pairs: int, n_designs: int, quality: str = DEFA
 
 
 def bench_ga(hand: str, n_pairs: int, quality: str = DEFAULT_QUALITY) -> dict:
-    """The GA of ``scoop-gym design --quality QUALITY`` (other settings: defaults) on one core, per pair."""
-    settings = DesignSettings(hand=hand, quality=quality)
+    """The GA of ``scoop-gym design --method ga --quality QUALITY`` on one core, per pair."""
+    settings = method_settings(hand, "ga", quality=quality)
     rows = [design_pair(settings, pair) for pair in _pairs(n_pairs)]
     return {"hand": hand, "quality": quality, "pairs": len(rows),
             "seconds_per_pair_median": statistics.median(r["seconds"] for r in rows),

@@ -14,15 +14,15 @@ from dataclasses import replace
 from .runner import DesignSettings
 
 METHODS: dict[str, dict] = {
-    # The source's method: the genetic algorithm on the quasi-static objective (SPEC §2).
-    "ga": {"optimizer": "ga", "objective": "gii", "population": 100, "stall_generations": 3, "tolerance": 1e-3},
+    # The source's method: the genetic algorithm on the quasi-static objective (SPEC §2), with DesignSettings'
+    # own population and stall rule (the library's defaults).
+    "ga": {"optimizer": "ga", "objective": "gii"},
     # Random search on the success rate of scripted MuJoCo trials: 24 designs x 2 trials per pair, each pair's
     # candidates meeting the same seeded scenes.
     "rollout-search": {"optimizer": "random", "objective": "rollout", "budget": 24, "population": 24,
                        "rollout_trials": 2, "rollout_engine": "mujoco"},
     # The GA, then its 5 best distinct feasible candidates re-ranked by 3 scripted MuJoCo trials each.
-    "ga-rerank": {"optimizer": "ga", "objective": "gii", "population": 100, "stall_generations": 3,
-                  "tolerance": 1e-3, "rerank": 5, "rerank_trials": 3, "rerank_engine": "mujoco"},
+    "ga-rerank": {"optimizer": "ga", "objective": "gii", "rerank": 5, "rerank_trials": 3, "rerank_engine": "mujoco"},
 }
 
 DEFAULT_METHODS: dict[str, str] = {"ssg": "rollout-search", "softhand": "rollout-search"}
