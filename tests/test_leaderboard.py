@@ -139,6 +139,10 @@ def test_bad_names_give_clear_errors(tmp_path, capsys):
     bad.write_text("protocol: {}\nhands: {}\ntracks: {control: {rows: [{id: x, kind: magic}], reference: x}}\n")
     with pytest.raises(ValueError, match="kind must be reference or learned"):
         make_plan(manifest=bad)
+    bad.write_text("protocol: {}\nhands: {}\ntracks: {design: {rows: [{id: x, kind: reference, policy: original}], "
+                   "reference: x, method_baseline: ga}}\n")
+    with pytest.raises(ValueError, match="method_baseline 'ga' is not one of its rows"):
+        make_plan(manifest=bad)
 
 
 # -- a quick run end to end ------------------------------------------------------------------------------------
@@ -224,12 +228,17 @@ def test_quick_run_results_rows(quick_run):
         assert h["learned_beating_reference"] == [p for p, r in mine.items() if r["kind"] == "learned"
                                                   and r["p_improvement_ci95"][0] > 0.5]
     # The design rule of issue 24: a method that runs trials replaces the GA if it beats it within 5x its cost.
+    # Its baseline is the GA (the manifest's method_baseline), not the track's reference (the original scoop).
     [verdict] = results["design_verdict"]
+    assert verdict["reference"] == "ga" and design["ga"]["reference"] == "original"
     assert {c["policy"] for c in verdict["candidates"]} == {"rollout-search", "ga-rerank", "ppo-rollout"}
     ga_cost = design["ga"]["cost"]["seconds_per_pair"]
     for c in verdict["candidates"]:
         assert c["cost_ratio"] == pytest.approx(design[c["policy"]]["cost"]["seconds_per_pair"] / ga_cost)
-        assert c["qualifies"] == (design[c["policy"]]["p_improvement_ci95"][0] > 0.5 and c["cost_ratio"] <= 5.0)
+        assert c["p_improvement"] == stats.probability_of_improvement(design[c["policy"]]["scores"],
+                                                                      design["ga"]["scores"])
+        assert c["p_improvement_ci95"][0] <= c["p_improvement"] <= c["p_improvement_ci95"][1]
+        assert c["qualifies"] == (c["p_improvement_ci95"][0] > 0.5 and c["cost_ratio"] <= 5.0)
     # Only a method scoop-gym design runs can become its default; the amortized designer is a trained policy.
     assert [c["policy"] for c in verdict["candidates"] if not c["design_method"]] == ["ppo-rollout"]
     qualifying = [c for c in verdict["candidates"] if c["qualifies"] and c["design_method"]]

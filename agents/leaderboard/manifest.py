@@ -53,7 +53,8 @@ def load_manifest(path: str | os.PathLike | None = None) -> dict:
     """The checked manifest (the shipped one unless ``path``).
 
     Raises:
-        ValueError: a missing section, an unknown track, row key, kind or reference policy, a duplicate row id.
+        ValueError: a missing section, an unknown track, row key, kind or reference policy, a duplicate row id, a
+            reference or design method_baseline that is not a row.
         OSError: the file cannot be read.
     """
     path = Path(path) if path is not None else manifest_path()
@@ -83,6 +84,9 @@ def load_manifest(path: str | os.PathLike | None = None) -> dict:
                 raise ValueError(f"{where}: a learned row needs algo, hyperparams and steps")
         if track.get("reference") not in ids:
             raise ValueError(f"{path}: track {name}: reference {track.get('reference')!r} is not one of its rows")
+        if name == "design" and track.get("method_baseline") not in ids:
+            raise ValueError(f"{path}: track design: method_baseline {track.get('method_baseline')!r} is not one "
+                             f"of its rows")
     m["path"] = str(path)
     return m
 

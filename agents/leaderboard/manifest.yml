@@ -88,7 +88,7 @@ tracks:
   select:
     env_id: ScoopSelect-v0
     score: success
-    reference: cnn
+    reference: best-constant    # issue 24's reference of the track: the best constant scoop
     hand_env_kwargs:
       ssg: {scoops: "1A,1B,1C,OS"}
       softhand: {scoops: "2A,2B,2C,2D,none"}
@@ -153,7 +153,9 @@ tracks:
   design:
     env_id: ScoopDesign-v0
     score: dynamic-success       # a seed's score: mean over the held-out pairs of the design's dynamic success rate
-    reference: ga
+    reference: original          # the hand's original scoop (OS / none): issue 24's reference of the track
+    method_baseline: ga          # the design rule's baseline: a method with rollouts that beats it within 5x its
+                                 # seconds per pair becomes scoop-gym design's default
     train_env_kwargs: {objects: design}
     pairs:                       # held-out object-wall pairs (objects outside the design set), seeded eval_seed
       objects: novel

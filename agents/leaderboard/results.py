@@ -134,11 +134,14 @@ DESIGN_COST_LIMIT = 5.0
 quasi-static GA's in dynamics at no more than this many times the GA's seconds per pair."""
 
 
-def design_verdict(rows: list[dict], engine: str, reference: str = "ga") -> list[dict]:
+def design_verdict(rows: list[dict], engine: str, baseline: str = "ga", poi_reps: int = 2000,
+                   confidence: float = 0.95) -> list[dict]:
     """Per hand on ``engine``: each design method that uses rollouts (trials while designing, or an amortized
-    designer trained on the rollout reward: the row's ``uses_rollouts``) against ``reference`` (the GA on the
-    quasi-static objective): its IQM, its probability of improvement over the GA with the interval, and its
-    seconds per pair over the GA's; it qualifies if it beats the GA (the whole interval above one half) within
+    designer trained on the rollout reward: the row's ``uses_rollouts``) against ``baseline`` (the GA on the
+    quasi-static objective, the design track's ``method_baseline``; not the track's reference, the hand's original
+    scoop): its IQM, its probability of improvement over the GA with the interval (``poi_reps`` resamples at
+    ``confidence``, on the same held-out pairs), and its seconds per pair over the GA's; it qualifies if it beats
+    the GA (the whole interval above one half) within
     :data:`DESIGN_COST_LIMIT`. ``default``: the qualifying method with the highest IQM among those ``scoop-gym
     design`` runs (``design_method``: a method of :data:`scoop_gym.agents.design.methods.METHODS`), or None (the GA
     stays). An amortized designer is shown but cannot be the default: it is a trained policy, not a per-pair
@@ -149,25 +152,26 @@ def design_verdict(rows: list[dict], engine: str, reference: str = "ga") -> list
     design = [r for r in rows if r["track"] == "design" and r["engine"] == engine]
     for hand in dict.fromkeys(r["hand"] for r in design):
         mine = {r["policy"]: r for r in design if r["hand"] == hand}
-        ga = mine.get(reference)
+        ga = mine.get(baseline)
         if ga is None:
             continue
         ga_cost = ga["cost"]["seconds_per_pair"]
         candidates = []
         for r in mine.values():
-            if not r.get("uses_rollouts") or r["p_improvement_ci95"] is None:
+            if not r.get("uses_rollouts"):
                 continue
             ratio = r["cost"]["seconds_per_pair"] / ga_cost if ga_cost > 0 else float("inf")
-            beats = r["p_improvement_ci95"][0] > 0.5
+            p = stats.probability_of_improvement(r["scores"], ga["scores"])
+            ci = list(stats.probability_of_improvement_ci(r["scores"], ga["scores"], poi_reps, confidence))
+            beats = ci[0] > 0.5
             candidates.append({"policy": r["policy"], "label": r["label"], "kind": r["kind"], "iqm": r["iqm"],
-                               "iqm_ci95": r["iqm_ci95"], "p_improvement": r["p_improvement"],
-                               "p_improvement_ci95": r["p_improvement_ci95"],
+                               "iqm_ci95": r["iqm_ci95"], "p_improvement": p, "p_improvement_ci95": ci,
                                "seconds_per_pair": r["cost"]["seconds_per_pair"], "cost_ratio": ratio,
                                "training_seconds": r["wall_seconds"] if r["kind"] == "learned" else None,
                                "beats": beats, "qualifies": beats and ratio <= DESIGN_COST_LIMIT,
                                "design_method": r["policy"] in METHODS})
         qualifying = [c for c in candidates if c["qualifies"] and c["design_method"]]
-        out.append({"hand": hand, "engine": engine, "reference": reference, "reference_iqm": ga["iqm"],
+        out.append({"hand": hand, "engine": engine, "reference": baseline, "reference_iqm": ga["iqm"],
                     "reference_iqm_ci95": ga["iqm_ci95"], "reference_seconds_per_pair": ga_cost,
                     "cost_limit": DESIGN_COST_LIMIT, "candidates": candidates,
                     "default": max(qualifying, key=lambda c: c["iqm"])["policy"] if qualifying else None})
@@ -211,8 +215,9 @@ def build_results(plan: Plan, records: dict[str, dict], transfers: list[Unit]) -
             "provenance": deps, "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "rows": rows, "curves": curves, "skipped": plan.skipped,
             "headroom": headroom(rows, plan.engine),
-            "design_verdict": design_verdict(rows, plan.engine, plan.manifest["tracks"].get("design", {}).get(
-                "reference", "ga")) if "design" in plan.tracks else [],
+            "design_verdict": design_verdict(rows, plan.engine, plan.manifest["tracks"]["design"]["method_baseline"],
+                                             int(plan.protocol["poi_reps"]), float(plan.protocol["confidence"]))
+            if "design" in plan.tracks else [],
             # Every unit's own wall time summed: the run's cost in worker time, whatever the sessions and pauses
             # between them (a unit's time is from its start to its record, on one worker).
             "cost": {"units": len(units), "worker_seconds": float(sum(records[u.key]["wall_seconds"]
