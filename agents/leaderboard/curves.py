@@ -82,17 +82,19 @@ def plot_png(curves: list[dict], title: str) -> bytes:
     fig = Figure(figsize=(6.4, 3.6))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
+    keys = sorted({c.get("success_key", "success") for c in curves})
     for c in curves:
         x = np.array(c["steps"], dtype=float)
         y = np.array([np.nan if v is None else v for v in c["iqm"]], dtype=float)
         lo = np.array([np.nan if v is None else v for v in c["q25"]], dtype=float)
         hi = np.array([np.nan if v is None else v for v in c["q75"]], dtype=float)
-        (line,) = ax.plot(x, y, label=c["label"])
+        # Lines that count success differently (feasible, rollout_success) say which in the legend.
+        label = c["label"] if len(keys) < 2 else f"{c['label']} ({c.get('success_key', 'success')})"
+        (line,) = ax.plot(x, y, label=label)
         ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
     ax.set_ylim(-0.02, 1.02)
     ax.set_xlabel("env steps")
-    keys = sorted({c.get("success_key", "success") for c in curves})
-    ax.set_ylabel(f"training {'/'.join(keys) or 'success'} (IQM over seeds)")
+    ax.set_ylabel(f"training {keys[0] if len(keys) == 1 else 'success'}\n(IQM over seeds)")
     ax.set_title(title, fontsize=9)
     if curves:
         ax.legend(loc="best", fontsize=7)
