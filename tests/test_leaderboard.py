@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import statistics
 
 import numpy as np
 import pytest
@@ -333,7 +334,9 @@ def test_status_counts_the_finished_units_and_estimates_the_rest(quick_run, tmp_
     (tmp_path / "runs.jsonl").write_text("\n".join(lines[:len(lines) // 3]) + "\n")
     part = run_status(tmp_path, quick=True, hands="ssg", engines="mujoco,pybullet")
     assert 0 < sum(r.done for r in part) == len(lines) // 3 < sum(r.total for r in part)
-    assert all(r.engine == "mujoco" for r in part if r.done < r.total)  # no transfer column before its track's end
+    # No transfer column before its track's first-engine units are all done.
+    unsettled = {(r.track, r.hand) for r in part if r.engine == "mujoco" and r.done < r.total}
+    assert unsettled and not [r for r in part if r.engine != "mujoco" and (r.track, r.hand) in unsettled]
     for r in part:
         if r.done == r.total:
             assert r.seconds_left == 0.0
@@ -341,6 +344,24 @@ def test_status_counts_the_finished_units_and_estimates_the_rest(quick_run, tmp_
             assert r.seconds_left > 0.0 and r.done > 0
     assert main(["leaderboard", "--status", *ARGS, "--out", str(tmp_path)]) == 0
     assert f"{len(lines) // 3} of " in capsys.readouterr().out
+
+
+def test_status_estimates_a_transfer_row_from_its_tracks_other_transfers(quick_run, tmp_path):
+    from scoop_gym.agents.leaderboard.status import run_status
+
+    records = _records(quick_run)
+    transfers = [r for r in records if r["kind"] == "transfer" and r["track"] == "control"]
+    dropped = transfers[0]
+    gone = [r for r in transfers if r["row"] == dropped["row"]]
+    kept = [r["wall_seconds"] for r in transfers if r["row"] != dropped["row"]]
+    assert gone and kept
+    lines = [x for x in (quick_run / "runs.jsonl").read_text().splitlines()
+             if json.loads(x)["key"] not in {r["key"] for r in gone}]
+    (tmp_path / "runs.jsonl").write_text("\n".join(lines) + "\n")
+    rows = run_status(tmp_path, quick=True, hands="ssg", engines="mujoco,pybullet")
+    row, = [r for r in rows if (r.track, r.row, r.engine) == ("control", dropped["row"], "pybullet")]
+    assert (row.done, row.total, row.estimated_from) == (0, len(gone), "the track's transfers")
+    assert row.seconds_left == pytest.approx(len(gone) * statistics.median(kept))
 
 
 def test_a_partial_board_holds_the_finished_rows_and_lists_the_rest(quick_run, tmp_path, capsys):

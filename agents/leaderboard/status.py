@@ -4,9 +4,11 @@ A full run takes hours and resumes across sessions, so a user wants to know, bef
 what is done and roughly what is left. Per row (track, policy, hand, engine): units finished of the plan's, the
 worker time they took, and an estimate of what the unfinished ones will take, from the first of: the median wall
 time of the row's finished units; a learned row's budget at the median rate (s per env step) of the finished units
-of the same algorithm on the same track and hand, else on the other hand; the median of the same policy's finished
-units on the other hand. Otherwise unknown. The transfer units (the other engines' column) are decided by the first
-results: a track and hand's are counted once its units on the first engine are all done.
+of the same algorithm on the same track and hand, else on the other hand; for a transfer unit, the median of the
+finished transfer units of the same track, hand and engine (every policy of a track is evaluated on the same fixed
+episodes, so what a transfer unit costs is the engine's trials, hardly the policy); the median of the same policy's
+finished units on the other hand. Otherwise unknown. The transfer units (the other engines' column) are decided by
+the first results: a track and hand's are counted once its units on the first engine are all done.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ class RowStatus:
     total: int
     seconds_done: float
     seconds_left: float | None  # None: nothing to estimate from
-    estimated_from: str  # "this row", "the other hand" or "" (nothing left, or unknown)
+    estimated_from: str  # "this row", an algorithm's rate, "the track's transfers", "the other hand"; "": none
 
 
 def run_status(out: str | os.PathLike, quick: bool = False, tracks=None, hands=None, engines=None,
@@ -75,6 +77,11 @@ def _estimate(unit, left: int, finished: list[float], hand: str, seconds: dict, 
     """``(seconds, source)`` for ``left`` unfinished units like ``unit`` (:func:`run_status`'s rules)."""
     if finished:
         return left * statistics.median(finished), "this row"
+    if unit.kind == "transfer":  # a transfer engine's units are all transfers
+        transfers = [s for (t, r, h, e), ss in seconds.items() if (t, h, e) == (unit.track, hand, unit.engine)
+                     for s in ss]
+        if transfers:
+            return left * statistics.median(transfers), "the track's transfers"
     if unit.kind == "learned" and unit.spec["row"].get("steps"):
         algo = unit.spec["row"]["algo"]
         for h, source in ((hand, f"{algo}'s rate"), (None, f"{algo}'s rate on the other hand")):
