@@ -355,8 +355,8 @@ def test_status_estimates_a_transfer_row_from_its_tracks_other_transfers(quick_r
     gone = [r for r in transfers if r["row"] == dropped["row"]]
     kept = [r["wall_seconds"] for r in transfers if r["row"] != dropped["row"]]
     assert gone and kept
-    lines = [x for x in (quick_run / "runs.jsonl").read_text().splitlines()
-             if json.loads(x)["key"] not in {r["key"] for r in gone}]
+    # Written from the records, not the raw log: another test appends a torn line to it.
+    lines = [json.dumps(r) for r in records if r["key"] not in {g["key"] for g in gone}]
     (tmp_path / "runs.jsonl").write_text("\n".join(lines) + "\n")
     rows = run_status(tmp_path, quick=True, hands="ssg", engines="mujoco,pybullet")
     row, = [r for r in rows if (r.track, r.row, r.engine) == ("control", dropped["row"], "pybullet")]
